@@ -1,0 +1,9 @@
+add_executable(graspvs
+  graspvs/main.cc
+  graspvs/cmd_info.cc
+  graspvs/cmd_score.cc
+  graspvs/cmd_dataset.cc
+)
+target_link_libraries(graspvs PRIVATE graspvs_core CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
+# The binary sits at build/graspvs so that README commands stay short.
+set_target_properties(graspvs PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

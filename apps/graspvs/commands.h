@@ -1,0 +1,17 @@
+// Each subcommand lives in its own file and registers itself on the root CLI11 app.
+// Subcommands stay thin: parse flags, call lib/, print (one JSON object with --json).
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+namespace graspvs::app {
+
+void RegisterInfo(CLI::App& root);
+void RegisterScore(CLI::App& root);
+void RegisterDataset(CLI::App& root);
+
+// Prints exactly one JSON object on stdout (the CLI contract) followed by a newline.
+void PrintJson(const nlohmann::json& j);
+
+}  // namespace graspvs::app

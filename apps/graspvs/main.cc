@@ -1,0 +1,50 @@
+// graspvs: one binary, many subcommands (contract in ../shared/DESIGN.md).
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <iostream>
+#include <opencv2/core.hpp>
+#include <thread>
+
+#include "commands.h"
+#include "graspvs/common/error.h"
+
+namespace graspvs::app {
+void PrintJson(const nlohmann::json& j) { std::cout << j.dump() << std::endl; }
+}  // namespace graspvs::app
+
+int main(int argc, char** argv) {
+  // Logs go to stderr so that stdout carries only the command's result.
+  spdlog::set_default_logger(spdlog::stderr_color_mt("graspvs"));
+  spdlog::set_pattern("[%H:%M:%S] %^%l%$: %v");
+
+  CLI::App app{"graspvs: real-time grasp detection and learned visual servoing on CPU"};
+  app.require_subcommand(1);
+  int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  app.add_option("--threads", threads, "worker threads for OpenCV (and LibTorch), set once")
+      ->check(CLI::PositiveNumber);
+  bool quiet = false;
+  app.add_flag("-q,--quiet", quiet, "warnings and errors only on stderr");
+  app.parse_complete_callback([&] {
+    // Thread counts are set once, here, before any work starts.
+    cv::setNumThreads(threads);
+    spdlog::set_level(quiet ? spdlog::level::warn : spdlog::level::info);
+  });
+
+  graspvs::app::RegisterInfo(app);
+  graspvs::app::RegisterScore(app);
+  graspvs::app::RegisterDataset(app);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const graspvs::Error& e) {
+    std::cerr << "graspvs: error: " << e.what() << std::endl;
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "graspvs: internal error: " << e.what() << std::endl;
+    return 3;
+  }
+  return 0;
+}

@@ -1,0 +1,132 @@
+#include "graspvs/data/splits.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "graspvs/common/error.h"
+#include "graspvs/common/rng.h"
+
+namespace graspvs {
+
+std::string ToString(SplitMode mode) { return mode == SplitMode::kImageWise ? "iw" : "ow"; }
+
+SplitMode SplitModeFromString(const std::string& s) {
+  if (s == "iw" || s == "image-wise" || s == "image") return SplitMode::kImageWise;
+  if (s == "ow" || s == "object-wise" || s == "object") return SplitMode::kObjectWise;
+  throw OptionError("split mode must be 'iw' or 'ow', got '" + s + "'");
+}
+
+std::string SplitOptions::Validate() const {
+  for (auto [name, f] : {std::pair{"train", train}, {"val", val}, {"test", test}})
+    if (!(f >= 0 && f <= 1)) return std::string(name) + " fraction must be in [0, 1]";
+  if (!(train > 0)) return "train fraction must be > 0";
+  if (std::fabs(train + val + test - 1.0) > 1e-6) return "train + val + test must sum to 1";
+  return "";
+}
+
+const std::vector<int>& Splits::Get(const std::string& name) const {
+  if (name == "train") return train;
+  if (name == "val") return val;
+  if (name == "test") return test;
+  throw OptionError("split must be train, val or test, got '" + name + "'");
+}
+
+Splits MakeSplits(const CornellDataset& ds, const SplitOptions& options) {
+  if (const std::string why = options.Validate(); !why.empty()) throw OptionError("split: " + why);
+  // Units: an image each (IW) or an object each (OW); every unit lists its image ids.
+  std::map<int, std::vector<int>> units;
+  for (const auto& im : ds.images) {
+    if (options.mode == SplitMode::kObjectWise && im.object_id < 0)
+      throw DataError(ds.root + ": object-wise split needs z.txt (image_id object_id category)");
+    units[options.mode == SplitMode::kImageWise ? im.id : im.object_id].push_back(im.id);
+  }
+  std::vector<int> keys;
+  for (const auto& [k, _] : units) keys.push_back(k);
+  Rng rng(options.seed);
+  rng.Shuffle(keys);
+
+  const int n = static_cast<int>(keys.size());
+  auto count = [n](double f) {
+    int c = static_cast<int>(std::lround(f * n));
+    return (f > 0 && c == 0 && n >= 3) ? 1 : c;
+  };
+  const int n_test = count(options.test), n_val = count(options.val);
+  if (n_test + n_val >= n)
+    throw DataError(ds.root + ": " + std::to_string(n) + " " +
+                    (options.mode == SplitMode::kImageWise ? "images" : "objects") +
+                    " are too few for a train / val / test split");
+
+  Splits s;
+  s.mode = options.mode;
+  s.seed = options.seed;
+  for (int i = 0; i < n; ++i) {
+    auto& dst = i < n_test ? s.test : i < n_test + n_val ? s.val : s.train;
+    const auto& ids = units[keys[i]];
+    dst.insert(dst.end(), ids.begin(), ids.end());
+  }
+  for (auto* v : {&s.train, &s.val, &s.test}) std::sort(v->begin(), v->end());
+  return s;
+}
+
+void WriteSplits(const Splits& s, const std::string& path) {
+  nlohmann::json j = {{"mode", ToString(s.mode)}, {"seed", s.seed},
+                      {"train", s.train},         {"val", s.val},
+                      {"test", s.test}};
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    out << j.dump(1) << '\n';
+    if (!out) throw Error("cannot write " + tmp);
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+Splits ReadSplits(const std::string& path, const CornellDataset& ds) {
+  std::ifstream in(path);
+  if (!in) throw ParseError(path, 0, "cannot open split file");
+  Splits s;
+  try {
+    const nlohmann::json j = nlohmann::json::parse(in);
+    s.mode = SplitModeFromString(j.at("mode").get<std::string>());
+    s.seed = j.at("seed").get<uint64_t>();
+    s.train = j.at("train").get<std::vector<int>>();
+    s.val = j.at("val").get<std::vector<int>>();
+    s.test = j.at("test").get<std::vector<int>>();
+  } catch (const nlohmann::json::exception& e) {
+    throw ParseError(path, 0, std::string("not a split file: ") + e.what());
+  } catch (const OptionError& e) {
+    throw ParseError(path, 0, e.what());
+  }
+  std::map<int, std::string> where;  // image id -> split
+  std::map<int, std::string> object_where;
+  for (const std::string name : {"train", "val", "test"}) {
+    for (int id : s.Get(name)) {
+      const int idx = ds.IndexOf(id);
+      if (idx < 0)
+        throw DataError(path + ": image " + std::to_string(id) + " (" + name +
+                        ") is not in the dataset at " + ds.root);
+      if (!where.emplace(id, name).second)
+        throw DataError(path + ": image " + std::to_string(id) + " is in both " + where[id] +
+                        " and " + name);
+      if (s.mode == SplitMode::kObjectWise) {
+        const int obj = ds.images[idx].object_id;
+        auto [it, fresh] = object_where.emplace(obj, name);
+        if (!fresh && it->second != name)
+          throw DataError(path + ": object " + std::to_string(obj) + " is in both " +
+                          it->second + " and " + name + " (object-wise split)");
+      }
+    }
+  }
+  if (where.size() != ds.images.size())
+    throw DataError(path + ": covers " + std::to_string(where.size()) + " of the " +
+                    std::to_string(ds.images.size()) + " images at " + ds.root);
+  for (auto* v : {&s.train, &s.val, &s.test}) std::sort(v->begin(), v->end());
+  return s;
+}
+
+}  // namespace graspvs

@@ -1,0 +1,59 @@
+#!/usr/bin/env bash
+# Sets graspvs up on a Debian 12 machine: installs the Debian packages it needs (as root; quiet
+# and quick when all are there), makes OpenBLAS the BLAS that LibTorch loads, links the bundled
+# Cornell sample to datasets/cornell-sample, and builds Release into build/.
+#
+#   scripts/setup.sh            everything above
+#   GRASPVS_CORNELL_SAMPLE=DIR  use another copy of the sample (default: ../shared/data/cornell)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+packages=(
+  cmake ninja-build g++ pkg-config
+  libtorch-dev libopenblas0-openmp   # without OpenBLAS, LibTorch's matmul is 10-25x slower
+  libopencv-dev libeigen3-dev libyaml-cpp-dev libcli11-dev libspdlog-dev nlohmann-json3-dev
+  libgtest-dev libboost-dev          # tests: GoogleTest, Boost.Geometry as a polygon reference
+  python3-torch                      # benchmarks and reference tests against PyTorch
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  if [[ $(id -u) != 0 ]]; then
+    echo "setup: these Debian packages are missing; run as root to install them: ${missing[*]}" >&2
+    exit 1
+  fi
+  echo "setup: installing ${missing[*]}" >&2
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq "${missing[@]}" >/dev/null
+fi
+
+# LibTorch resolves libblas.so.3 through Debian's alternatives: make sure it is OpenBLAS.
+alt=libblas.so.3-x86_64-linux-gnu
+want=/usr/lib/x86_64-linux-gnu/openblas-openmp/libblas.so.3
+if [[ $(readlink -f /etc/alternatives/$alt 2>/dev/null) != "$(readlink -f $want)" ]]; then
+  if [[ $(id -u) == 0 ]]; then
+    update-alternatives --quiet --set $alt $want
+  else
+    echo "setup: warning: libblas.so.3 is not OpenBLAS (run as root to fix it)" >&2
+  fi
+fi
+
+# The real 85-image Cornell sample: linked, never copied into the repository.
+sample=${GRASPVS_CORNELL_SAMPLE:-../shared/data/cornell}
+if [[ ! -f $sample/pcd0100r.png ]]; then
+  echo "setup: the Cornell sample is not at $sample (set GRASPVS_CORNELL_SAMPLE=DIR)" >&2
+  exit 1
+fi
+if [[ ! -e datasets/cornell-sample || $(readlink -f datasets/cornell-sample) != "$(readlink -f "$sample")" ]]; then
+  ln -sfn "$(readlink -f "$sample")" datasets/cornell-sample
+fi
+
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+if ! cmake --build build --parallel "$(nproc)" >build/build.log 2>&1; then
+  grep -E -A5 'error|FAILED' build/build.log | head -60 >&2
+  echo "setup: build failed; full log in build/build.log" >&2
+  exit 1
+fi

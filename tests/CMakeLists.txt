@@ -1,0 +1,20 @@
+find_package(GTest REQUIRED)
+find_package(Boost REQUIRED)  # Boost.Geometry: the independent polygon reference for Jaccard
+include(GoogleTest)
+
+# One binary for everything that needs no LibTorch; tests/ mirrors lib/graspvs/.
+add_executable(graspvs_core_tests
+  test_util.cc
+  geometry/rectangle_test.cc
+  data/cornell_test.cc
+  data/splits_test.cc
+  data/crops_test.cc
+  apps/cli_test.cc
+)
+target_include_directories(graspvs_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(graspvs_core_tests PRIVATE graspvs_core GTest::gtest_main Boost::headers)
+target_compile_definitions(graspvs_core_tests PRIVATE
+  GRASPVS_SAMPLE_DIR="${PROJECT_SOURCE_DIR}/datasets/cornell-sample"
+  GRASPVS_BINARY="$<TARGET_FILE:graspvs>")
+add_dependencies(graspvs_core_tests graspvs)
+gtest_discover_tests(graspvs_core_tests DISCOVERY_TIMEOUT 60)

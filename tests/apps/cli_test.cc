@@ -1,0 +1,145 @@
+// End-to-end checks of the graspvs binary's CLI contract (DESIGN.md).
+#include <gtest/gtest.h>
+
+#include <boost/geometry.hpp>
+#include <boost/geometry/geometries/point_xy.hpp>
+#include <boost/geometry/geometries/polygon.hpp>
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <random>
+
+#include "graspvs/data/cornell.h"
+#include "graspvs/geometry/rectangle.h"
+#include "test_util.h"
+
+namespace graspvs {
+namespace {
+
+using test::RunGraspvs;
+using test::TempDir;
+
+double BoostJaccard(const Corners& a, const Corners& b) {
+  namespace bg = boost::geometry;
+  using P = bg::model::d2::point_xy<double>;
+  using Poly = bg::model::polygon<P>;
+  auto make = [](const Corners& c) {
+    Poly p;
+    for (const auto& q : c) bg::append(p.outer(), P(q.x, q.y));
+    bg::append(p.outer(), P(c[0].x, c[0].y));
+    bg::correct(p);
+    return p;
+  };
+  const Poly pa = make(a), pb = make(b);
+  std::vector<Poly> inter;
+  bg::intersection(pa, pb, inter);
+  double ai = 0;
+  for (const auto& p : inter) ai += bg::area(p);
+  const double u = bg::area(pa) + bg::area(pb) - ai;
+  return u > 0 ? ai / u : 0;
+}
+
+TEST(Cli, InfoJson) {
+  const auto r = RunGraspvs("info --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["version"], GRASPVS_VERSION);
+  EXPECT_TRUE(j["models"].is_object());
+}
+
+TEST(Cli, ScoreAgreesWithAPolygonReference) {
+  TempDir t;
+  std::mt19937 gen(3);
+  std::uniform_real_distribution<double> pos(200, 260), len(5, 60), ang(-3.14159, 3.14159);
+  std::vector<Corners> gt, pred;
+  for (int i = 0; i < 6; ++i) gt.push_back(ToCorners({pos(gen), pos(gen), len(gen), len(gen), ang(gen)}));
+  for (int i = 0; i < 300; ++i)
+    pred.push_back(ToCorners({pos(gen), pos(gen), len(gen), len(gen), ang(gen)}));
+  // Also the real labels of pcd0100 against themselves and a copy of the first one.
+  const auto real = ReadRectangles(test::SampleDir() + "/pcd0100cpos.txt").rects;
+  WriteRectangles(t / "gt.txt", gt);
+  WriteRectangles(t / "pred.txt", pred);
+  const auto r = RunGraspvs("score --gt " + (t / "gt.txt") + " --pred " + (t / "pred.txt") + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["predictions"].size(), pred.size());
+  int successes = 0, some_overlap = 0;
+  for (size_t i = 0; i < pred.size(); ++i) {
+    double best = 0;  // the reference: Boost's polygon areas, angle rule applied here
+    for (const auto& g : gt) {
+      double d = std::fmod(std::fabs(AngleDeg(pred[i]) - AngleDeg(g)), 180.0);
+      if (std::min(d, 180 - d) < 30) best = std::max(best, BoostJaccard(pred[i], g));
+    }
+    const auto& p = j["predictions"][i];
+    EXPECT_NEAR(p["best_jaccard"].get<double>(), best, 1e-3) << "prediction " << i;
+    EXPECT_EQ(p["success"].get<bool>(), best > 0.25) << "prediction " << i;
+    successes += best > 0.25;
+    some_overlap += best > 0;
+  }
+  EXPECT_GT(successes, 5);  // the random set has both outcomes
+  EXPECT_LT(successes, 295);
+  EXPECT_GT(some_overlap, successes);
+  EXPECT_NEAR(j["success_rate"].get<double>(), successes / 300.0, 1e-12);
+
+  const std::string real_path = test::SampleDir() + "/pcd0100cpos.txt";
+  const auto self = RunGraspvs("score --gt " + real_path + " --pred " + real_path + " --json");
+  ASSERT_EQ(self.exit_code, 0) << self.err;
+  const auto js = nlohmann::json::parse(self.out);
+  ASSERT_EQ(js["predictions"].size(), real.size());
+  for (const auto& p : js["predictions"]) EXPECT_NEAR(p["best_jaccard"].get<double>(), 1.0, 1e-12);
+  EXPECT_EQ(js["success_rate"], 1.0);
+}
+
+TEST(Cli, ScoreErrorsNameTheFileAndLine) {
+  TempDir t;
+  t.Write("gt.txt", "1 1\n5 1\n5 3\n1 3\n");
+  t.Write("bad.txt", "1 1\n5 1\nfive 3\n1 3\n");
+  t.Write("nan.txt", "1 1\nNaN 1\n5 3\n1 3\n");
+  auto r = RunGraspvs("score --gt " + (t / "gt.txt") + " --pred " + (t / "bad.txt") + " --json");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.out, "");  // nothing half-written on stdout
+  EXPECT_NE(r.err.find("bad.txt:3: expected two numbers"), std::string::npos) << r.err;
+  r = RunGraspvs("score --gt " + (t / "gt.txt") + " --pred " + (t / "nan.txt") + " --json");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("nan.txt:2: NaN corner"), std::string::npos) << r.err;
+  r = RunGraspvs("score --gt " + (t / "missing.txt") + " --pred " + (t / "gt.txt") + " --json");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("missing.txt: cannot open file"), std::string::npos) << r.err;
+  r = RunGraspvs("score --gt " + (t / "gt.txt"));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("--pred is required"), std::string::npos) << r.err;
+}
+
+TEST(Cli, DatasetSummaryOfTheSample) {
+  TempDir t;
+  const auto r = RunGraspvs("dataset --root " + test::SampleDir() + " --out " + t.path() + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["images"], 85);
+  EXPECT_EQ(j["rectangles"]["positive"], 395);
+  EXPECT_EQ(j["nan_rectangles_skipped"], 1);
+  EXPECT_EQ(j["objects"], 23);
+  EXPECT_EQ(j["instances"]["total"], 28714);
+  EXPECT_EQ(j["instances"]["by_image"].size(), 85u);
+  for (const std::string mode : {"iw", "ow"}) {
+    long sum = 0;
+    for (const std::string s : {"train", "val", "test"})
+      sum += j["splits"][mode][s]["instances"].get<long>();
+    EXPECT_EQ(sum, 28714) << mode;
+  }
+  EXPECT_NE(r.err.find("skipped 1 rectangle(s) with NaN corners (pcd0165cpos.txt #3)"),
+            std::string::npos)
+      << r.err;
+  EXPECT_TRUE(std::filesystem::exists(t / "crops.png"));
+  // The split written is the one read back: the same summary from the file.
+  const auto again =
+      RunGraspvs("dataset --root " + test::SampleDir() + " --splits " + (t / "splits_ow.json") + " --json");
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_EQ(nlohmann::json::parse(again.out)["splits"]["ow"], j["splits"]["ow"]);
+  const auto bad = RunGraspvs("dataset --root " + (t / "nowhere") + " --json");
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.err.find("nowhere: not a directory"), std::string::npos) << bad.err;
+}
+
+}  // namespace
+}  // namespace graspvs

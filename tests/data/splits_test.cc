@@ -1,0 +1,137 @@
+#include "graspvs/data/splits.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <set>
+
+#include "graspvs/common/error.h"
+#include "test_util.h"
+
+namespace graspvs {
+namespace {
+
+const CornellDataset& Sample() {
+  static const CornellDataset ds = LoadCornell(test::SampleDir());
+  return ds;
+}
+
+std::set<int> ObjectsOf(const std::vector<int>& ids) {
+  std::set<int> out;
+  for (int id : ids) out.insert(Sample().images[Sample().IndexOf(id)].object_id);
+  return out;
+}
+
+void ExpectPartition(const Splits& s, size_t n) {
+  std::set<int> all;
+  for (const auto* v : {&s.train, &s.val, &s.test})
+    for (int id : *v) EXPECT_TRUE(all.insert(id).second) << "image " << id << " in two splits";
+  EXPECT_EQ(all.size(), n);
+}
+
+TEST(Splits, ImageWiseSizesAndDisjointness) {
+  SplitOptions o;
+  o.seed = 3;
+  const Splits s = MakeSplits(Sample(), o);
+  ExpectPartition(s, 85);
+  EXPECT_EQ(s.test.size(), 13u);  // round(0.15 * 85)
+  EXPECT_EQ(s.val.size(), 1u);    // round(0.01 * 85)
+  EXPECT_EQ(s.train.size(), 71u);
+}
+
+TEST(Splits, ObjectWiseKeepsEveryObjectInOneSplit) {
+  SplitOptions o;
+  o.mode = SplitMode::kObjectWise;
+  for (uint64_t seed : {0, 1, 2, 3}) {
+    o.seed = seed;
+    const Splits s = MakeSplits(Sample(), o);
+    ExpectPartition(s, 85);
+    const auto tr = ObjectsOf(s.train), va = ObjectsOf(s.val), te = ObjectsOf(s.test);
+    EXPECT_EQ(te.size(), 3u);  // round(0.15 * 23)
+    EXPECT_EQ(va.size(), 1u);  // round(0.01 * 23) = 0, raised to one
+    EXPECT_EQ(tr.size(), 19u);
+    for (int obj : te) EXPECT_FALSE(tr.count(obj) || va.count(obj)) << "object " << obj;
+    for (int obj : va) EXPECT_FALSE(tr.count(obj)) << "object " << obj;
+  }
+}
+
+TEST(Splits, ReproducibleUnderASeedAndDifferentAcrossSeeds) {
+  SplitOptions o;
+  o.seed = 11;
+  const Splits a = MakeSplits(Sample(), o), b = MakeSplits(Sample(), o);
+  EXPECT_EQ(a.train, b.train);
+  EXPECT_EQ(a.test, b.test);
+  o.seed = 12;
+  EXPECT_NE(MakeSplits(Sample(), o).test, a.test);
+}
+
+TEST(Splits, FileRoundTripAndValidation) {
+  test::TempDir t;
+  SplitOptions o;
+  o.mode = SplitMode::kObjectWise;
+  o.seed = 5;
+  const Splits s = MakeSplits(Sample(), o);
+  WriteSplits(s, t / "splits.json");
+  const Splits r = ReadSplits(t / "splits.json", Sample());
+  EXPECT_EQ(r.mode, SplitMode::kObjectWise);
+  EXPECT_EQ(r.seed, 5u);
+  EXPECT_EQ(r.train, s.train);
+  EXPECT_EQ(r.val, s.val);
+  EXPECT_EQ(r.test, s.test);
+
+  auto error_of = [&](const std::string& content) {
+    t.Write("bad.json", content);
+    try {
+      ReadSplits(t / "bad.json", Sample());
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(error_of("{\"mode\": \"iw\"}").find("not a split file"), std::string::npos);
+  EXPECT_NE(error_of("{\"mode\": \"xx\", \"seed\": 0, \"train\": [], \"val\": [], \"test\": []}")
+                .find("split mode must be"),
+            std::string::npos);
+  EXPECT_NE(error_of("{\"mode\": \"iw\", \"seed\": 0, \"train\": [100], \"val\": [], \"test\": [999]}")
+                .find("image 999 (test) is not in the dataset"),
+            std::string::npos);
+  EXPECT_NE(error_of("{\"mode\": \"iw\", \"seed\": 0, \"train\": [100], \"val\": [], \"test\": [100]}")
+                .find("image 100 is in both train and test"),
+            std::string::npos);
+  EXPECT_NE(error_of("{\"mode\": \"iw\", \"seed\": 0, \"train\": [100], \"val\": [], \"test\": [101]}")
+                .find("covers 2 of the 85 images"),
+            std::string::npos);
+  // Object-wise file that splits object 0 (images 100 and 101) across train and test.
+  std::string train;
+  for (int id = 101; id <= 184; ++id) train += (id > 101 ? "," : "") + std::to_string(id);
+  EXPECT_NE(error_of("{\"mode\": \"ow\", \"seed\": 0, \"train\": [" + train +
+                     "], \"val\": [], \"test\": [100]}")
+                .find("object 0 is in both"),
+            std::string::npos);
+}
+
+TEST(Splits, OptionsValidate) {
+  SplitOptions o;
+  EXPECT_EQ(o.Validate(), "");
+  o.test = 0.2;
+  EXPECT_EQ(o.Validate(), "train + val + test must sum to 1");
+  o.test = -0.1;
+  EXPECT_EQ(o.Validate(), "test fraction must be in [0, 1]");
+  o = {};
+  o.train = 0;
+  o.test = 0.99;
+  EXPECT_EQ(o.Validate(), "train fraction must be > 0");
+  EXPECT_THROW(MakeSplits(Sample(), o), OptionError);
+}
+
+TEST(Splits, ObjectWiseNeedsAnObjectMap) {
+  CornellDataset ds = Sample();
+  ds.object_map_path.clear();
+  for (auto& im : ds.images) im.object_id = -1;
+  SplitOptions o;
+  o.mode = SplitMode::kObjectWise;
+  EXPECT_THROW(MakeSplits(ds, o), DataError);
+}
+
+}  // namespace
+}  // namespace graspvs

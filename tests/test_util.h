@@ -1,0 +1,32 @@
+// Helpers shared by the tests: the real Cornell sample, temp folders, running the binary.
+#pragma once
+
+#include <string>
+
+namespace graspvs::test {
+
+// datasets/cornell-sample (set up by scripts/setup.sh). Fails the calling test loudly if absent.
+std::string SampleDir();
+
+// A fresh empty folder under the system temp dir, removed when the object dies.
+class TempDir {
+ public:
+  TempDir();
+  ~TempDir();
+  const std::string& path() const { return path_; }
+  std::string operator/(const std::string& name) const { return path_ + "/" + name; }
+  void Write(const std::string& name, const std::string& content) const;
+  void Copy(const std::string& from, const std::string& name) const;
+
+ private:
+  std::string path_;
+};
+
+struct RunResult {
+  int exit_code = -1;
+  std::string out, err;
+};
+// Runs build/graspvs with the arguments (a shell string) and captures stdout and stderr.
+RunResult RunGraspvs(const std::string& args);
+
+}  // namespace graspvs::test
