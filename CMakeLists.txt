@@ -18,6 +18,8 @@ find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(nlohmann_json REQUIRED)
+find_package(Threads REQUIRED)
+find_package(Torch REQUIRED)
 
 add_compile_options(-Wall -Wextra)
 

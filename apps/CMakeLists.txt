@@ -3,7 +3,11 @@ add_executable(graspvs
   graspvs/cmd_info.cc
   graspvs/cmd_score.cc
   graspvs/cmd_dataset.cc
+  graspvs/cmd_train.cc
+  graspvs/cmd_eval.cc
+  graspvs/cmd_predict.cc
+  graspvs/cmd_bench.cc
 )
-target_link_libraries(graspvs PRIVATE graspvs_core CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
+target_link_libraries(graspvs PRIVATE graspvs_torch graspvs_core CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
 # The binary sits at build/graspvs so that README commands stay short.
 set_target_properties(graspvs PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -1,4 +1,4 @@
-# graspvs_core: everything that needs no LibTorch (geometry, data parsing, crops, splits).
+# graspvs_core: everything that needs no LibTorch (geometry, data, configs, pictures).
 # Kept apart so that its users compile in seconds, not in LibTorch's ~20 s per file.
 add_library(graspvs_core
   graspvs/common/error.cc
@@ -8,11 +8,33 @@ add_library(graspvs_core
   graspvs/data/splits.cc
   graspvs/data/crops.cc
   graspvs/data/summary.cc
+  graspvs/data/grasp_batches.cc
+  graspvs/models/options.cc
+  graspvs/models/grasp_codec.cc
+  graspvs/train/config.cc
+  graspvs/train/defaults.cc
+  graspvs/train/grasp_config.cc
   graspvs/eval/overlay.cc
+  graspvs/eval/plot.cc
+  graspvs/serve/window.cc
 )
 target_include_directories(graspvs_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(graspvs_core
-  PUBLIC ${OpenCV_LIBS} Eigen3::Eigen
-  PUBLIC nlohmann_json::nlohmann_json
+  PUBLIC ${OpenCV_LIBS} Eigen3::Eigen nlohmann_json::nlohmann_json yaml-cpp Threads::Threads
   PRIVATE spdlog::spdlog)
 target_compile_definitions(graspvs_core PUBLIC GRASPVS_VERSION="${PROJECT_VERSION}")
+
+# graspvs_torch: what links LibTorch (models, optimiser, trainer, evaluation, inference).
+add_library(graspvs_torch
+  graspvs/models/grasp_net.cc
+  graspvs/optim/nadam.cc
+  graspvs/train/trainer.cc
+  graspvs/train/checkpoint.cc
+  graspvs/train/hooks.cc
+  graspvs/train/grasp_train.cc
+  graspvs/eval/grasp_eval.cc
+  graspvs/serve/grasp_predictor.cc
+  graspvs/serve/runtime.cc
+)
+target_link_libraries(graspvs_torch PUBLIC graspvs_core ${TORCH_LIBRARIES} PRIVATE spdlog::spdlog)
+target_compile_options(graspvs_torch PRIVATE ${TORCH_CXX_FLAGS})

@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 find_package(Boost REQUIRED)  # Boost.Geometry: the independent polygon reference for Jaccard
 include(GoogleTest)
 
-# One binary for everything that needs no LibTorch; tests/ mirrors lib/graspvs/.
+# Two binaries: what needs no LibTorch (fast to build) and what does; tests/ mirrors lib/graspvs/.
 add_executable(graspvs_core_tests
   test_util.cc
   geometry/rectangle_test.cc
@@ -10,6 +10,9 @@ add_executable(graspvs_core_tests
   data/splits_test.cc
   data/crops_test.cc
   apps/cli_test.cc
+  train/config_test.cc
+  models/grasp_codec_test.cc
+  serve/window_test.cc
 )
 target_include_directories(graspvs_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(graspvs_core_tests PRIVATE graspvs_core GTest::gtest_main Boost::headers)
@@ -18,3 +21,19 @@ target_compile_definitions(graspvs_core_tests PRIVATE
   GRASPVS_BINARY="$<TARGET_FILE:graspvs>")
 add_dependencies(graspvs_core_tests graspvs)
 gtest_discover_tests(graspvs_core_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(graspvs_torch_tests
+  test_util.cc
+  models/grasp_net_test.cc
+  optim/nadam_test.cc
+  train/resume_test.cc
+)
+target_include_directories(graspvs_torch_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(graspvs_torch_tests PRIVATE graspvs_torch GTest::gtest_main)
+target_compile_definitions(graspvs_torch_tests PRIVATE
+  GRASPVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  GRASPVS_PYTHON="/usr/bin/python3"  # Debian's, which has python3-torch
+  GRASPVS_SAMPLE_DIR="${PROJECT_SOURCE_DIR}/datasets/cornell-sample"
+  GRASPVS_BINARY="$<TARGET_FILE:graspvs>")
+add_dependencies(graspvs_torch_tests graspvs)
+gtest_discover_tests(graspvs_torch_tests DISCOVERY_TIMEOUT 120)

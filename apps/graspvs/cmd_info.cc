@@ -1,6 +1,7 @@
 #include <iostream>
 
 #include "commands.h"
+#include "graspvs/models/catalog.h"
 
 namespace graspvs::app {
 
@@ -11,13 +12,19 @@ void RegisterInfo(CLI::App& root) {
   cmd->callback([] {
     // Models register here once they exist (a model not built yet is simply absent).
     nlohmann::json models = nlohmann::json::object();
+    for (const auto& [name, n] : TrainableParameterCounts()) models[name] = n;
     if (json) {
       PrintJson({{"version", GRASPVS_VERSION}, {"models", models}});
       return;
     }
     std::cout << "graspvs " << GRASPVS_VERSION << "\n";
     if (models.empty()) std::cout << "models: none built yet\n";
-    for (auto& [name, n] : models.items()) std::cout << "  " << name << ": " << n << " parameters\n";
+    for (const auto& [name, n] : TrainableParameterCounts()) {
+      std::cout << "  " << name << ": " << n << " trainable parameters";
+      if (const int64_t paper = PaperParameterCount(name); paper > 0)
+        std::cout << " (paper: " << paper << ", see docs/models.md)";
+      std::cout << "\n";
+    }
   });
 }
 

@@ -10,6 +10,10 @@ namespace graspvs::app {
 void RegisterInfo(CLI::App& root);
 void RegisterScore(CLI::App& root);
 void RegisterDataset(CLI::App& root);
+void RegisterTrain(CLI::App& root);
+void RegisterEval(CLI::App& root);
+void RegisterPredict(CLI::App& root);
+void RegisterBench(CLI::App& root);
 
 // Prints exactly one JSON object on stdout (the CLI contract) followed by a newline.
 void PrintJson(const nlohmann::json& j);

@@ -3,11 +3,11 @@
 #include <spdlog/spdlog.h>
 
 #include <iostream>
-#include <opencv2/core.hpp>
 #include <thread>
 
 #include "commands.h"
 #include "graspvs/common/error.h"
+#include "graspvs/serve/runtime.h"
 
 namespace graspvs::app {
 void PrintJson(const nlohmann::json& j) { std::cout << j.dump() << std::endl; }
@@ -21,19 +21,23 @@ int main(int argc, char** argv) {
   CLI::App app{"graspvs: real-time grasp detection and learned visual servoing on CPU"};
   app.require_subcommand(1);
   int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  app.add_option("--threads", threads, "worker threads for OpenCV (and LibTorch), set once")
+  app.add_option("--threads", threads, "LibTorch threads, set once at start-up")
       ->check(CLI::PositiveNumber);
   bool quiet = false;
   app.add_flag("-q,--quiet", quiet, "warnings and errors only on stderr");
   app.parse_complete_callback([&] {
     // Thread counts are set once, here, before any work starts.
-    cv::setNumThreads(threads);
+    graspvs::InitThreads(threads);
     spdlog::set_level(quiet ? spdlog::level::warn : spdlog::level::info);
   });
 
   graspvs::app::RegisterInfo(app);
   graspvs::app::RegisterScore(app);
   graspvs::app::RegisterDataset(app);
+  graspvs::app::RegisterTrain(app);
+  graspvs::app::RegisterEval(app);
+  graspvs::app::RegisterPredict(app);
+  graspvs::app::RegisterBench(app);
 
   try {
     app.parse(argc, argv);

@@ -127,7 +127,7 @@ TEST(Crops, OptionsValidateAndSmallImagesAreRejected) {
   CropOptions o;
   EXPECT_EQ(o.Validate(), "");
   o.stride = 0.5;
-  EXPECT_EQ(o.Validate(), "crop stride must be >= 1 px");
+  EXPECT_EQ(o.Validate(), "crop.stride must be >= 1 px");
   EXPECT_THROW(CountCrops(Sample(), {0}, o), OptionError);
   o = {};
   o.window = 500;  // taller than the 480 px images

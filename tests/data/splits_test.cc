@@ -114,13 +114,13 @@ TEST(Splits, OptionsValidate) {
   SplitOptions o;
   EXPECT_EQ(o.Validate(), "");
   o.test = 0.2;
-  EXPECT_EQ(o.Validate(), "train + val + test must sum to 1");
+  EXPECT_EQ(o.Validate(), "data.train_fraction + data.val_fraction + data.test_fraction must sum to 1");
   o.test = -0.1;
-  EXPECT_EQ(o.Validate(), "test fraction must be in [0, 1]");
+  EXPECT_EQ(o.Validate(), "data.test_fraction must be in [0, 1]");
   o = {};
   o.train = 0;
   o.test = 0.99;
-  EXPECT_EQ(o.Validate(), "train fraction must be > 0");
+  EXPECT_EQ(o.Validate(), "data.train_fraction must be > 0");
   EXPECT_THROW(MakeSplits(Sample(), o), OptionError);
 }
 

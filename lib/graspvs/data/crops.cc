@@ -10,9 +10,9 @@
 namespace graspvs {
 
 std::string CropOptions::Validate() const {
-  if (window <= 0) return "crop window must be > 0";
-  if (out_size <= 0) return "crop out_size must be > 0";
-  if (!(stride >= 1)) return "crop stride must be >= 1 px";
+  if (window <= 0) return "crop.window must be > 0";
+  if (out_size <= 0) return "crop.out_size must be > 0";
+  if (!(stride >= 1)) return "crop.stride must be >= 1 px";
   return "";
 }
 

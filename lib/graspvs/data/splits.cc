@@ -23,9 +23,10 @@ SplitMode SplitModeFromString(const std::string& s) {
 
 std::string SplitOptions::Validate() const {
   for (auto [name, f] : {std::pair{"train", train}, {"val", val}, {"test", test}})
-    if (!(f >= 0 && f <= 1)) return std::string(name) + " fraction must be in [0, 1]";
-  if (!(train > 0)) return "train fraction must be > 0";
-  if (std::fabs(train + val + test - 1.0) > 1e-6) return "train + val + test must sum to 1";
+    if (!(f >= 0 && f <= 1)) return "data." + std::string(name) + "_fraction must be in [0, 1]";
+  if (!(train > 0)) return "data.train_fraction must be > 0";
+  if (std::fabs(train + val + test - 1.0) > 1e-6)
+    return "data.train_fraction + data.val_fraction + data.test_fraction must sum to 1";
   return "";
 }
 
@@ -37,7 +38,7 @@ const std::vector<int>& Splits::Get(const std::string& name) const {
 }
 
 Splits MakeSplits(const CornellDataset& ds, const SplitOptions& options) {
-  if (const std::string why = options.Validate(); !why.empty()) throw OptionError("split: " + why);
+  if (const std::string why = options.Validate(); !why.empty()) throw OptionError(why);
   // Units: an image each (IW) or an object each (OW); every unit lists its image ids.
   std::map<int, std::vector<int>> units;
   for (const auto& im : ds.images) {

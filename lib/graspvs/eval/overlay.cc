@@ -23,6 +23,12 @@ void DrawGrasp(cv::Mat& image, const Corners& c, const cv::Scalar& color, int th
   }
 }
 
+void Caption(cv::Mat& image, const std::string& text, double scale) {
+  const cv::Point at{4, static_cast<int>(4 + 25 * scale)};
+  cv::putText(image, text, at, cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar::all(0), 3, cv::LINE_AA);
+  cv::putText(image, text, at, cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar::all(255), 1, cv::LINE_AA);
+}
+
 cv::Mat Montage(const std::vector<cv::Mat>& tiles, int cols, int gap) {
   if (tiles.empty()) return {};
   const int w = tiles[0].cols, h = tiles[0].rows;
@@ -61,10 +67,7 @@ cv::Mat CropPreview(const CornellDataset& ds, const std::vector<CropInstance>& i
     DrawGrasp(tile, labels[in.target], kTargetColor, 2);
     char caption[64];
     std::snprintf(caption, sizeof caption, "pcd%04d (%d,%d)", im.id, in.ox, in.oy);
-    cv::putText(tile, caption, {4, 14}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar::all(0), 3,
-                cv::LINE_AA);
-    cv::putText(tile, caption, {4, 14}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar::all(255), 1,
-                cv::LINE_AA);
+    Caption(tile, caption);
     tiles.push_back(tile);
   }
   return Montage(tiles, 4);

@@ -21,6 +21,9 @@ inline const cv::Scalar kTargetColor{0, 200, 0};     // green: the training targ
 // thicker than the opening edges (p0-p1, p2-p3), so the grasp direction reads at a glance.
 void DrawGrasp(cv::Mat& image, const Corners& c, const cv::Scalar& color, int thickness = 1);
 
+// White text with a dark outline at the top left: readable on any background.
+void Caption(cv::Mat& image, const std::string& text, double scale = 0.4);
+
 // Tiles of equal size in a grid of `cols` columns with a `gap` px white border.
 cv::Mat Montage(const std::vector<cv::Mat>& tiles, int cols, int gap = 4);
 

@@ -1,0 +1,46 @@
+#include <cstdio>
+
+#include "commands.h"
+#include "graspvs/serve/grasp_predictor.h"
+#include "graspvs/serve/runtime.h"
+#include "graspvs/train/config.h"
+#include "graspvs/train/grasp_train.h"
+
+namespace graspvs::app {
+
+void RegisterBench(CLI::App& root) {
+  auto* cmd = root.add_subcommand("bench", "batch-1 latency of each model on the fast inference path");
+  static std::string checkpoint;
+  static int runs = 200, train_steps = 5;
+  static std::vector<std::string> sets;
+  static bool json = false;
+  cmd->add_option("--checkpoint", checkpoint, "grasp checkpoint (default: untrained weights; same speed)");
+  cmd->add_option("--runs", runs, "timed runs per model (median reported)")->capture_default_str();
+  cmd->add_option("--train-steps", train_steps,
+                  "timed training steps at the default batch (144) on the sample; 0: skip")
+      ->capture_default_str();
+  cmd->add_option("--set", sets, "config override for the training measurement (e.g. train.batch_size=32)");
+  cmd->add_flag("--json", json, "print one JSON object");
+  cmd->callback([] {
+    GraspPredictor grasp = checkpoint.empty() ? GraspPredictor::Untrained() : GraspPredictor::FromCheckpoint(checkpoint);
+    const double ms = grasp.MedianLatencyMs(runs);
+    const nlohmann::json models = {{"grasp", {{"batch1_ms", ms}, {"fps", 1000.0 / ms}}}};
+    nlohmann::json result = {{"threads", TorchThreads()}, {"cpu", CpuName()}, {"models", models}};
+    if (train_steps > 0)
+      result["train"]["grasp"] = BenchGraspTraining(Config::Load("", sets), 2, train_steps);
+    if (json) {
+      PrintJson(result);
+      return;
+    }
+    std::printf("%s, %d threads\n", CpuName().c_str(), TorchThreads());
+    for (const auto& [name, m] : models.items())
+      std::printf("  %-6s %7.3f ms  %7.1f fps\n", name.c_str(), m["batch1_ms"].get<double>(),
+                  m["fps"].get<double>());
+    if (result.contains("train"))
+      std::printf("  training (grasp, batch %d, data pipeline included): %.1f img/s\n",
+                  result["train"]["grasp"]["batch"].get<int>(),
+                  result["train"]["grasp"]["img_per_s"].get<double>());
+  });
+}
+
+}  // namespace graspvs::app

@@ -1,0 +1,67 @@
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "commands.h"
+#include "graspvs/common/error.h"
+#include "graspvs/data/cornell.h"
+#include "graspvs/data/grasp_batches.h"
+#include "graspvs/data/splits.h"
+#include "graspvs/eval/grasp_eval.h"
+#include "graspvs/serve/grasp_predictor.h"
+#include "graspvs/train/config.h"
+#include "graspvs/train/grasp_config.h"
+
+namespace graspvs::app {
+
+void RegisterEval(CLI::App& root) {
+  auto* cmd = root.add_subcommand(
+      "eval", "accuracy on the test split (Cornell rule) over augmented instances and whole images");
+  static std::string run, config, checkpoint, out;
+  static std::vector<std::string> sets;
+  static bool json = false;
+  cmd->add_option("--run", run, "a run folder: its config, split and best checkpoint");
+  cmd->add_option("--config", config, "a config (with --checkpoint), instead of --run");
+  cmd->add_option("--checkpoint", checkpoint, "a checkpoint file or run folder (default: the run's best)");
+  cmd->add_option("--set", sets, "override a key, e.g. --set eval.overlays=16");
+  cmd->add_option("--out", out, "where eval.json and overlays go (default: RUN/eval)");
+  cmd->add_flag("--json", json, "print one JSON object");
+  cmd->callback([] {
+    if (run.empty() && (config.empty() || checkpoint.empty()))
+      throw OptionError("give --run RUN_DIR, or --config FILE --checkpoint CKPT");
+    const Config cfg = Config::Load(run.empty() ? config : run + "/config.yaml", sets);
+    const GraspTrainConfig g = ReadGraspConfig(cfg);
+    const CornellDataset ds = LoadCornell(g.data_root);
+    // The run's own split file, so that the test images are the ones it never trained on.
+    Splits splits;
+    if (!run.empty())
+      splits = ReadSplits(run + "/splits.json", ds);
+    else if (!g.split_file.empty())
+      splits = ReadSplits(g.split_file, ds);
+    else
+      splits = MakeSplits(ds, g.split);
+    GraspPredictor predictor = GraspPredictor::FromCheckpoint(checkpoint.empty() ? run : checkpoint);
+    const std::string dir = !out.empty() ? out : !run.empty() ? run + "/eval" : "runs/eval";
+    const ImageCache cache(ds);
+    nlohmann::json report = EvaluateGrasp(predictor, g, ds, cache, splits, dir);
+    {
+      std::ofstream f(dir + "/eval.json");
+      f << report.dump(1) << "\n";
+    }
+    if (json) {
+      PrintJson(report);
+      return;
+    }
+    std::printf("%s split, %s\n", report["split"].get<std::string>().c_str(),
+                report["checkpoint"].get<std::string>().c_str());
+    std::printf("  augmented test instances: %6.2f %% of %ld (paper's protocol)\n",
+                100 * report["instances"]["accuracy"].get<double>(), report["instances"]["count"].get<long>());
+    std::printf("  whole test images:        %6.2f %% of %ld (predict's centred window)\n",
+                100 * report["images"]["accuracy"].get<double>(), report["images"]["count"].get<long>());
+    std::printf("  batch-1 latency:          %6.2f ms (%.0f fps)\n", report["latency_ms"].get<double>(),
+                report["fps"].get<double>());
+    std::printf("  overlays:                 %s\n", dir.c_str());
+  });
+}
+
+}  // namespace graspvs::app

@@ -1,0 +1,49 @@
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <opencv2/imgcodecs.hpp>
+
+#include "commands.h"
+#include "graspvs/common/error.h"
+#include "graspvs/eval/overlay.h"
+#include "graspvs/serve/grasp_predictor.h"
+
+namespace graspvs::app {
+
+void RegisterPredict(CLI::App& root) {
+  auto* cmd = root.add_subcommand("predict", "predict a grasp rectangle on one image (any size)");
+  static std::string checkpoint, image, out;
+  static bool json = false;
+  cmd->add_option("--checkpoint", checkpoint, "checkpoint file or run folder")->required();
+  cmd->add_option("--image", image, "RGB image (PNG, JPEG, ...)")->required();
+  cmd->add_option("--out", out, "write the image with the rectangle drawn (red) here");
+  cmd->add_flag("--json", json, "print one JSON object");
+  cmd->callback([] {
+    const cv::Mat img = cv::imread(image, cv::IMREAD_COLOR);
+    if (img.empty()) throw ParseError(image, 0, "image does not decode");
+    GraspPredictor p = GraspPredictor::FromCheckpoint(checkpoint);
+    p.Predict(img);  // warm-up: the first call allocates
+    const auto t0 = std::chrono::steady_clock::now();
+    const GraspRect r = p.Predict(img);
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    const Corners c = ToCorners(r);
+    if (!out.empty()) {
+      cv::Mat o = img.clone();
+      DrawGrasp(o, c, kPredColor, 2);
+      WriteImage(out, o);
+    }
+    const double deg = r.theta * 180.0 / M_PI;
+    if (json) {
+      nlohmann::json corners = nlohmann::json::array();
+      for (const auto& q : c) corners.push_back({q.x, q.y});
+      PrintJson({{"rect", {{"x", r.x}, {"y", r.y}, {"w", r.w}, {"h", r.h}, {"theta_deg", deg},
+                           {"corners", corners}}},
+                 {"ms", ms}});
+      return;
+    }
+    std::printf("grasp at (%.1f, %.1f), opening %.1f px, plate %.1f px, %.1f deg  [%.2f ms]\n", r.x,
+                r.y, r.w, r.h, deg, ms);
+  });
+}
+
+}  // namespace graspvs::app

@@ -1,0 +1,83 @@
+// Training and evaluation batches of sliding crops, cut on demand from decoded images by worker
+// threads, in parallel with the optimiser. No LibTorch: a batch is plain float buffers laid out
+// NHWC, which the torch side wraps without a copy as a channels-last NCHW tensor.
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <map>
+#include <mutex>
+#include <opencv2/core.hpp>
+#include <thread>
+#include <vector>
+
+#include "graspvs/data/cornell.h"
+#include "graspvs/data/crops.h"
+#include "graspvs/models/grasp_codec.h"
+
+namespace graspvs {
+
+// Every image of the dataset decoded once (BGR, 8-bit): 0.9 MB per 640x480 image.
+class ImageCache {
+ public:
+  explicit ImageCache(const CornellDataset& ds);
+  const cv::Mat& Get(int image_index) const { return images_.at(image_index); }
+
+ private:
+  std::vector<cv::Mat> images_;
+};
+
+// Network input normalisation: RGB order, value / 127.5 - 1, so pixels are in [-1, 1].
+void ImageToInput(const cv::Mat& bgr224, float* out_hwc);
+
+struct GraspBatch {
+  int64_t index = 0;           // batch number within the epoch
+  int size = 0;                // instances in this batch
+  int side = 0;                // crop side
+  std::vector<float> images;   // size * side * side * 3, NHWC, normalised RGB
+  std::vector<float> targets;  // size * 5, GraspTargetCodec of each instance's target
+  std::vector<int64_t> instances;  // indices into the crop index
+};
+
+// Cuts batch `index` of `order` (indices into `index`) into `out`.
+void FillGraspBatch(const CornellDataset& ds, const ImageCache& cache,
+                    const std::vector<CropInstance>& index, const std::vector<int64_t>& order,
+                    int64_t batch_index, int batch_size, const CropOptions& crop, GraspBatch* out);
+
+// Produces batches first_batch, first_batch + 1, ... of one epoch's `order` on `workers`
+// threads, at most 2 * workers ahead of the consumer; Next() returns them in order.
+class GraspBatchPrefetcher {
+ public:
+  GraspBatchPrefetcher(const CornellDataset& ds, const ImageCache& cache,
+                       const std::vector<CropInstance>& index, std::vector<int64_t> order,
+                       int batch_size, const CropOptions& crop, int workers,
+                       int64_t first_batch = 0);
+  ~GraspBatchPrefetcher();
+  int64_t NumBatches() const { return num_batches_; }
+  // False when the epoch is over.
+  bool Next(GraspBatch* out);
+
+ private:
+  void Work();
+
+  const CornellDataset& ds_;
+  const ImageCache& cache_;
+  const std::vector<CropInstance>& index_;
+  const std::vector<int64_t> order_;
+  const int batch_size_;
+  const CropOptions crop_;
+  int64_t num_batches_ = 0;
+  int capacity_ = 2;
+
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::map<int64_t, GraspBatch> ready_;
+  int64_t next_to_make_ = 0;
+  int64_t next_to_give_ = 0;
+  bool stop_ = false;
+  std::exception_ptr error_;
+  std::vector<std::thread> threads_;
+};
+
+}  // namespace graspvs

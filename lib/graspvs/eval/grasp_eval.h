@@ -1,0 +1,35 @@
+// Grasp evaluation by the Cornell rule, the paper's way (over the augmented test instances)
+// and over whole test images (as `graspvs predict` sees them), plus latency and overlays.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "graspvs/data/cornell.h"
+#include "graspvs/data/crops.h"
+#include "graspvs/data/grasp_batches.h"
+#include "graspvs/data/splits.h"
+#include "graspvs/geometry/rectangle.h"
+#include "graspvs/serve/grasp_predictor.h"
+#include "graspvs/train/grasp_config.h"
+
+namespace graspvs {
+
+struct CropScore {
+  double loss = 0;      // MSE of the raw outputs against the encoded targets (the training loss)
+  double accuracy = 0;  // share of instances correct by the rule, against all their labels
+  int64_t n = 0;
+};
+
+CropScore ScoreCrops(GraspPredictor& predictor, const CornellDataset& ds, const ImageCache& cache,
+                     const std::vector<CropInstance>& index, const SuccessRule& rule,
+                     int batch_size = 64);
+
+// The full report: {"split", "instances": {...}, "images": {...}, "latency_ms", ...}. Writes
+// overlay PNGs (prediction red, labels blue) of `cfg.eval.overlays` test images to out_dir.
+nlohmann::json EvaluateGrasp(GraspPredictor& predictor, const GraspTrainConfig& cfg,
+                             const CornellDataset& ds, const ImageCache& cache,
+                             const Splits& splits, const std::string& out_dir);
+
+}  // namespace graspvs

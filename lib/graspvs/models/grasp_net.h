@@ -1,0 +1,45 @@
+// The paper's grasp CNN (Ribeiro et al. 2021, Fig. 3): one 224x224 RGB image in, one grasp
+// rectangle (x, y, w, h, theta) out, in normalised units (see GraspTargetCodec).
+#pragma once
+
+#include <torch/nn/module.h>
+#include <torch/nn/modules/batchnorm.h>
+#include <torch/nn/modules/conv.h>
+#include <torch/nn/modules/dropout.h>
+#include <torch/nn/modules/linear.h>
+
+#include <string>
+
+#include "graspvs/models/options.h"
+#include "graspvs/models/registry.h"
+
+namespace graspvs {
+
+
+// conv 32 (3x3, s2, pad 1) + BN + pool; conv 164 (3x3, s2, pad 1) + BN + pool;
+// conv 96 (3x3, s1, pad 1) + BN; conv 128 (3x3, s1, no pad) + pool; flatten (4,608 at 224);
+// FC 256 + dropout; FC 256; linear 5. ReLU after every layer but the last.
+class GraspNetImpl : public torch::nn::Module {
+ public:
+  explicit GraspNetImpl(const ModelOptions& options = {});
+  // x: [B, 3, S, S] float, RGB, values normalised by NormalizeImage. Returns [B, 5].
+  torch::Tensor forward(torch::Tensor x);
+  int64_t FlattenSize() const { return flatten_; }
+
+  torch::nn::Conv2d conv1{nullptr}, conv2{nullptr}, conv3{nullptr}, conv4{nullptr};
+  torch::nn::BatchNorm2d bn1{nullptr}, bn2{nullptr}, bn3{nullptr};
+  torch::nn::Linear fc1{nullptr}, fc2{nullptr}, out{nullptr};
+  torch::nn::Dropout drop{nullptr};
+
+ private:
+  int64_t flatten_ = 0;
+};
+TORCH_MODULE(GraspNet);
+
+// Grasp models by name ("grasp_cnn"), for configs and `graspvs info`.
+const Registry<GraspNet, ModelOptions>& GraspModels();
+
+// Trainable parameters (requires_grad), as Keras' "trainable params" counts them.
+int64_t CountTrainable(const torch::nn::Module& m);
+
+}  // namespace graspvs

@@ -1,0 +1,94 @@
+#include "graspvs/serve/grasp_predictor.h"
+
+#include <algorithm>
+#include <chrono>
+
+#include "graspvs/data/grasp_batches.h"
+#include "graspvs/models/grasp_codec.h"
+#include "graspvs/serve/grasp_predictor_impl.h"
+#include "graspvs/train/checkpoint.h"
+#include "graspvs/train/config.h"
+#include "graspvs/train/grasp_config.h"
+
+namespace graspvs {
+
+torch::Tensor InputTensor(const float* nhwc, int n, int side) {
+  return torch::from_blob(const_cast<float*>(nhwc), {n, side, side, 3}, torch::kFloat32)
+      .permute({0, 3, 1, 2});  // NCHW shape, NHWC memory: channels-last
+}
+
+GraspPredictor::GraspPredictor(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+GraspPredictor::~GraspPredictor() = default;
+GraspPredictor::GraspPredictor(GraspPredictor&&) noexcept = default;
+GraspPredictor& GraspPredictor::operator=(GraspPredictor&&) noexcept = default;
+
+GraspPredictor PlainPredictor(GraspNet model, const CropOptions& crop) {
+  auto impl = std::make_unique<GraspPredictor::Impl>();
+  impl->model = model;
+  impl->crop = crop;
+  impl->forward = [model](const torch::Tensor& x) mutable { return model->forward(x); };
+  return GraspPredictor(std::move(impl));
+}
+
+GraspPredictor GraspPredictor::FromCheckpoint(const std::string& path_or_run, bool fast) {
+  const std::string path = ResolveCheckpoint(path_or_run);
+  // The checkpoint's own config says how to rebuild the model.
+  const Config cfg = Config::FromYaml(CheckpointConfig(path), path + " (stored config)");
+  const GraspTrainConfig g = ReadGraspConfig(cfg);
+  GraspNet model = GraspModels().Build(g.model.name, g.model);
+  LoadCheckpoint(path, *model);
+  model->eval();
+  GraspPredictor p = PlainPredictor(model, g.crop);
+  p.impl_->checkpoint = path;
+  (void)fast;  // the fast path (serve/grasp_engine) plugs in here
+  return p;
+}
+
+GraspPredictor GraspPredictor::Untrained(bool fast) {
+  const GraspTrainConfig g = ReadGraspConfig(Config::Defaults());
+  torch::manual_seed(g.seed);
+  GraspNet model = GraspModels().Build(g.model.name, g.model);
+  model->eval();
+  (void)fast;
+  return PlainPredictor(model, g.crop);
+}
+
+const CropOptions& GraspPredictor::crop() const { return impl_->crop; }
+const std::string& GraspPredictor::checkpoint() const { return impl_->checkpoint; }
+
+std::vector<GraspRect> GraspPredictor::PredictInputs(const float* nhwc, int n,
+                                                     std::vector<float>* raw) {
+  torch::InferenceMode guard;
+  const int side = impl_->crop.out_size;
+  const torch::Tensor out = impl_->forward(InputTensor(nhwc, n, side)).contiguous();
+  const float* v = out.data_ptr<float>();
+  const GraspTargetCodec codec{static_cast<double>(side)};
+  std::vector<GraspRect> rects;
+  for (int i = 0; i < n; ++i) rects.push_back(codec.Decode(v + 5 * i));
+  if (raw) raw->assign(v, v + 5 * n);
+  return rects;
+}
+
+GraspRect GraspPredictor::Predict(const cv::Mat& bgr) {
+  const CropOptions& crop = impl_->crop;
+  const InputWindow w = CentredWindow(bgr.cols, bgr.rows, crop);
+  std::vector<float> input(static_cast<size_t>(crop.out_size) * crop.out_size * 3);
+  ImageToInput(CutWindow(bgr, w, crop), input.data());
+  return WindowToImage(PredictInputs(input.data(), 1)[0], w, crop);
+}
+
+double GraspPredictor::MedianLatencyMs(int runs) {
+  const int side = impl_->crop.out_size;
+  std::vector<float> input(static_cast<size_t>(side) * side * 3, 0.1f);
+  for (int i = 0; i < 5; ++i) PredictInputs(input.data(), 1);  // warm-up
+  std::vector<double> ms;
+  for (int i = 0; i < runs; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    PredictInputs(input.data(), 1);
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  }
+  std::nth_element(ms.begin(), ms.begin() + ms.size() / 2, ms.end());
+  return ms[ms.size() / 2];
+}
+
+}  // namespace graspvs

@@ -1,0 +1,47 @@
+// Runs a grasp network on crops or whole images, on CPU. Used by validation, eval, predict,
+// bench (and the servo loop later). LibTorch stays behind the pimpl: including this header
+// costs nothing.
+#pragma once
+
+#include <memory>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "graspvs/data/crops.h"
+#include "graspvs/geometry/rectangle.h"
+#include "graspvs/serve/window.h"
+
+namespace graspvs {
+
+class GraspPredictor {
+ public:
+  // From a checkpoint file or a run folder (its best.pt); the model is rebuilt from the config
+  // stored in the checkpoint. `fast` selects the inference path of serve/ (folded batch norm,
+  // channels-last); otherwise the plain module runs in eval mode.
+  static GraspPredictor FromCheckpoint(const std::string& path_or_run, bool fast = true);
+  // The default model with freshly initialised (seeded) weights: for benchmarks, where the
+  // weights do not change the speed.
+  static GraspPredictor Untrained(bool fast = true);
+  ~GraspPredictor();
+  GraspPredictor(GraspPredictor&&) noexcept;
+  GraspPredictor& operator=(GraspPredictor&&) noexcept;
+
+  const CropOptions& crop() const;
+  const std::string& checkpoint() const;
+  // Rectangles in input pixels for n inputs laid out NHWC (normalised by ImageToInput).
+  // `targets_out`, when given, receives the raw 5 outputs per input.
+  std::vector<GraspRect> PredictInputs(const float* nhwc, int n, std::vector<float>* raw = nullptr);
+  // One image of any size (8-bit BGR): the rectangle in that image's pixels.
+  GraspRect Predict(const cv::Mat& bgr);
+  // Median wall time (ms) of a batch-1 forward after warm-up, over `runs` runs.
+  double MedianLatencyMs(int runs);
+
+  struct Impl;
+  explicit GraspPredictor(std::unique_ptr<Impl> impl);
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace graspvs

@@ -1,0 +1,27 @@
+// Internal: GraspPredictor's state, for the library's torch-side code (the trainer builds a
+// predictor over the model it is training).
+#pragma once
+
+#include <torch/torch.h>
+
+#include <functional>
+
+#include "graspvs/models/grasp_net.h"
+#include "graspvs/serve/grasp_predictor.h"
+
+namespace graspvs {
+
+struct GraspPredictor::Impl {
+  GraspNet model{nullptr};
+  CropOptions crop;
+  std::string checkpoint;
+  std::function<torch::Tensor(const torch::Tensor&)> forward;  // eval-mode forward
+};
+
+// A predictor that runs `model` as it is (eval mode, no copy): for validation during training.
+GraspPredictor PlainPredictor(GraspNet model, const CropOptions& crop);
+
+// NHWC floats -> a [n, 3, side, side] tensor in channels-last layout, without a copy.
+torch::Tensor InputTensor(const float* nhwc, int n, int side);
+
+}  // namespace graspvs

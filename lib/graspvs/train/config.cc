@@ -1,0 +1,202 @@
+#include "graspvs/train/config.h"
+
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace graspvs {
+
+namespace {
+
+std::vector<std::string> SplitKey(const std::string& key) {
+  std::vector<std::string> parts;
+  std::stringstream ss(key);
+  for (std::string p; std::getline(ss, p, '.');) parts.push_back(p);
+  return parts;
+}
+
+std::string Place(const std::string& file, const YAML::Mark& m) {
+  return m.line >= 0 ? file + ":" + std::to_string(m.line + 1) : file;
+}
+
+template <typename T>
+const char* TypeName();
+template <> const char* TypeName<int>() { return "an integer"; }
+template <> const char* TypeName<int64_t>() { return "an integer"; }
+template <> const char* TypeName<uint64_t>() { return "a non-negative integer"; }
+template <> const char* TypeName<double>() { return "a number"; }
+template <> const char* TypeName<bool>() { return "true or false"; }
+template <> const char* TypeName<std::string>() { return "a string"; }
+
+}  // namespace
+
+Config Config::Defaults() {
+  Config c;
+  c.root_ = YAML::Load(DefaultConfigYaml());
+  return c;
+}
+
+Config Config::Load(const std::string& path, const std::vector<std::string>& overrides) {
+  Config c = Defaults();
+  if (!path.empty()) {
+    if (!std::filesystem::is_regular_file(path)) throw ConfigError(path + ": cannot open config");
+    YAML::Node user;
+    try {
+      user = YAML::LoadFile(path);
+    } catch (const YAML::Exception& e) {
+      throw ConfigError(Place(path, e.mark) + ": not valid YAML: " + e.msg);
+    }
+    c.MergeUser(user, path);
+    c.source_ = path;
+  }
+  for (const std::string& o : overrides) {
+    const size_t eq = o.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw ConfigError("--set " + o + ": expected key=value");
+    c.Set(o.substr(0, eq), o.substr(eq + 1));
+  }
+  return c;
+}
+
+Config Config::FromYaml(const std::string& yaml, const std::string& origin) {
+  Config c = Defaults();
+  YAML::Node user;
+  try {
+    user = YAML::Load(yaml);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(Place(origin, e.mark) + ": not valid YAML: " + e.msg);
+  }
+  c.MergeUser(user, origin);
+  c.source_ = origin;
+  return c;
+}
+
+void Config::MergeUser(const YAML::Node& user, const std::string& origin) {
+  if (!user || user.IsNull()) return;
+  if (!user.IsMap()) throw ConfigError(origin + ": a config is a map of keys");
+  Merge(user, root_, "", origin);
+}
+
+void Config::Merge(const YAML::Node& from, YAML::Node into, const std::string& prefix,
+                   const std::string& file) {
+  for (const auto& kv : from) {
+    const std::string k = kv.first.as<std::string>();
+    const std::string full = prefix.empty() ? k : prefix + "." + k;
+    const YAML::Node& const_into = into;  // const lookup: does not insert the key
+    const YAML::Node target = const_into[k];
+    const std::string where = Place(file, kv.first.Mark());
+    if (!target) throw ConfigError(where + ": unknown key '" + full + "'");
+    if (target.IsMap()) {
+      if (!kv.second.IsMap())
+        throw ConfigError(where + ": '" + full + "' is a section: give keys under it");
+      Merge(kv.second, into[k], full, file);
+    } else {
+      if (kv.second.IsMap() || kv.second.IsSequence())
+        throw ConfigError(where + ": '" + full + "' takes a single value");
+      into[k] = YAML::Clone(kv.second);
+      origin_[full] = where;
+    }
+  }
+}
+
+namespace {
+// yaml-cpp's Node::operator= assigns through to the tree instead of rebinding the handle, so
+// walking a path must pass fresh handles down by recursion, never reassign one.
+YAML::Node Lookup(const YAML::Node& node, const std::vector<std::string>& parts, size_t i) {
+  if (i == parts.size()) return node;
+  if (!node.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
+  const YAML::Node child = node[parts[i]];  // const lookup: does not insert
+  if (!child) return child;
+  return Lookup(child, parts, i + 1);
+}
+
+void Assign(YAML::Node node, const std::vector<std::string>& parts, size_t i, const YAML::Node& v) {
+  if (i + 1 == parts.size()) {
+    node[parts[i]] = v;
+    return;
+  }
+  Assign(node[parts[i]], parts, i + 1, v);
+}
+}  // namespace
+
+void Config::Set(const std::string& key, const std::string& value) {
+  const std::string where = "--set " + key + "=" + value;
+  const YAML::Node current = Lookup(root_, SplitKey(key), 0);
+  if (!current) throw ConfigError(where + ": unknown key '" + key + "'");
+  if (current.IsMap()) throw ConfigError(where + ": '" + key + "' is a section");
+  YAML::Node v;
+  try {
+    v = value.empty() ? YAML::Node(std::string()) : YAML::Load(value);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(where + ": not a YAML value: " + e.msg);
+  }
+  if (v.IsMap() || v.IsSequence()) throw ConfigError(where + ": expected a single value");
+  Assign(root_, SplitKey(key), 0, v);
+  origin_[key] = where;
+}
+
+YAML::Node Config::Find(const std::string& key) const { return Lookup(root_, SplitKey(key), 0); }
+
+template <typename T>
+T Config::Get(const std::string& key) const {
+  const YAML::Node n = Find(key);
+  if (!n) throw ConfigError("internal: config key '" + key + "' is not in the schema");
+  try {
+    if (n.IsNull()) return std::is_same_v<T, std::string> ? T() : n.as<T>();
+    return n.as<T>();
+  } catch (const YAML::Exception&) {
+    throw Invalid(key, std::string("must be ") + TypeName<T>() + ", got '" +
+                           (n.IsScalar() ? n.Scalar() : std::string("?")) + "'");
+  }
+}
+template int Config::Get<int>(const std::string&) const;
+template int64_t Config::Get<int64_t>(const std::string&) const;
+template uint64_t Config::Get<uint64_t>(const std::string&) const;
+template double Config::Get<double>(const std::string&) const;
+template bool Config::Get<bool>(const std::string&) const;
+template std::string Config::Get<std::string>(const std::string&) const;
+
+std::string Config::Where(const std::string& key) const {
+  auto it = origin_.find(key);
+  return it == origin_.end() ? "defaults" : it->second;
+}
+
+ConfigError Config::Invalid(const std::string& key, const std::string& what) const {
+  return ConfigError(Where(key) + ": " + key + " " + what);
+}
+
+void Config::Check(const std::string& why) const {
+  if (why.empty()) return;
+  // Blame the first key the message names that a file or --set gave (else the first key).
+  std::string blamed;
+  std::stringstream words(why);
+  for (std::string w; words >> w;) {
+    while (!w.empty() && !std::isalnum(static_cast<unsigned char>(w.back()))) w.pop_back();
+    if (w.find('.') == std::string::npos || !Find(w)) continue;
+    if (blamed.empty()) blamed = w;
+    if (origin_.count(w)) {
+      blamed = w;
+      break;
+    }
+  }
+  throw ConfigError((blamed.empty() ? source_ : Where(blamed)) + ": " + why);
+}
+
+std::string Config::Dump() const {
+  YAML::Emitter out;
+  out << root_;
+  return std::string(out.c_str()) + "\n";
+}
+
+void Config::Write(const std::string& path) const {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp);
+    f << Dump();
+    if (!f) throw Error("cannot write " + tmp);
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+}  // namespace graspvs

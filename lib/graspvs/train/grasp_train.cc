@@ -1,0 +1,210 @@
+#include "graspvs/train/grasp_train.h"
+
+#include <spdlog/sinks/basic_file_sink.h>
+#include <spdlog/spdlog.h>
+#include <torch/torch.h>
+
+#include <chrono>
+#include <filesystem>
+#include <numeric>
+
+#include "graspvs/common/rng.h"
+#include "graspvs/data/cornell.h"
+#include "graspvs/data/grasp_batches.h"
+#include "graspvs/data/splits.h"
+#include "graspvs/data/summary.h"
+#include "graspvs/eval/grasp_eval.h"
+#include "graspvs/models/grasp_net.h"
+#include "graspvs/optim/nadam.h"
+#include "graspvs/serve/grasp_predictor_impl.h"
+#include "graspvs/train/checkpoint.h"
+#include "graspvs/train/grasp_config.h"
+#include "graspvs/train/hooks.h"
+#include "graspvs/train/trainer.h"
+
+namespace fs = std::filesystem;
+
+namespace graspvs {
+
+namespace {
+
+class GraspTask : public TrainTask {
+ public:
+  GraspTask(const GraspTrainConfig& cfg, const CornellDataset& ds, const ImageCache& cache,
+            const Splits& splits)
+      : cfg_(cfg), ds_(ds), cache_(cache) {
+    model_ = GraspModels().Build(cfg.model.name, cfg.model);
+    train_index_ = BuildCropIndex(ds, ImageIndices(ds, splits.train), cfg.crop);
+    val_index_ = BuildCropIndex(ds, ImageIndices(ds, splits.val), cfg.crop);
+    if (train_index_.empty()) throw DataError(ds.root + ": the train split has no crop instance");
+    spdlog::info("train: {} images, {} instances; val: {} images, {} instances",
+                 splits.train.size(), train_index_.size(), splits.val.size(), val_index_.size());
+  }
+
+  std::shared_ptr<torch::nn::Module> model() override { return model_.ptr(); }
+  GraspNet& net() { return model_; }
+  int64_t BatchesPerEpoch() const override {
+    return (static_cast<int64_t>(train_index_.size()) + cfg_.train.batch_size - 1) /
+           cfg_.train.batch_size;
+  }
+  void BeginEpoch(int epoch, int64_t first_batch) override {
+    std::vector<int64_t> order(train_index_.size());
+    std::iota(order.begin(), order.end(), 0);
+    Rng rng(cfg_.seed * 0x9E3779B97F4A7C15ull + static_cast<uint64_t>(epoch) + 1);
+    rng.Shuffle(order);  // a function of (seed, epoch) only: resume sees the same order
+    prefetch_.reset();
+    prefetch_ = std::make_unique<GraspBatchPrefetcher>(ds_, cache_, train_index_, std::move(order),
+                                                       cfg_.train.batch_size, cfg_.crop,
+                                                       cfg_.train.loader_workers, first_batch);
+  }
+  bool NextLoss(torch::Tensor* loss, int* batch_size) override {
+    if (!prefetch_->Next(&current_)) return false;  // current_ backs the input until next call
+    const torch::Tensor x = InputTensor(current_.images.data(), current_.size, current_.side);
+    const torch::Tensor y = torch::from_blob(current_.targets.data(), {current_.size, 5});
+    *loss = torch::mse_loss(model_->forward(x), y);
+    *batch_size = current_.size;
+    return true;
+  }
+  nlohmann::json Validate() override {
+    if (val_index_.empty()) return {{"val_loss", nullptr}, {"score", 0.0}};
+    GraspPredictor p = PlainPredictor(model_, cfg_.crop);
+    const CropScore s = ScoreCrops(p, ds_, cache_, val_index_, cfg_.eval.rule);
+    // Best checkpoint: highest accuracy; the loss breaks ties.
+    return {{"val_loss", s.loss}, {"val_accuracy", s.accuracy}, {"score", s.accuracy - 1e-6 * s.loss}};
+  }
+
+ private:
+  const GraspTrainConfig& cfg_;
+  const CornellDataset& ds_;
+  const ImageCache& cache_;
+  GraspNet model_{nullptr};
+  std::vector<CropInstance> train_index_, val_index_;
+  std::unique_ptr<GraspBatchPrefetcher> prefetch_;
+  GraspBatch current_;
+};
+
+std::unique_ptr<torch::optim::Optimizer> MakeOptimizer(const OptimOptions& o,
+                                                       torch::nn::Module& m) {
+  if (o.name == "adam")
+    return std::make_unique<torch::optim::Adam>(
+        m.parameters(), torch::optim::AdamOptions(o.lr).betas({o.beta1, o.beta2}).eps(o.eps));
+  return std::make_unique<Nadam>(m.parameters(), NadamOptions(o.lr)
+                                                     .beta1(o.beta1)
+                                                     .beta2(o.beta2)
+                                                     .eps(o.eps)
+                                                     .schedule_decay(o.schedule_decay));
+}
+
+void LogToFile(const std::string& path) {
+  auto sink = std::make_shared<spdlog::sinks::basic_file_sink_mt>(path);
+  sink->set_pattern("[%Y-%m-%d %H:%M:%S] %l: %v");
+  spdlog::default_logger()->sinks().push_back(sink);
+}
+
+nlohmann::json Run(const Config& cfg, const std::string& run_dir, bool resume) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const GraspTrainConfig g = ReadGraspConfig(cfg);
+  const std::string splits_path = run_dir + "/splits.json";
+  LogToFile(run_dir + "/train.log");
+  spdlog::info("{} {} (config {})", resume ? "resuming" : "training", run_dir,
+               cfg.source().empty() ? "defaults" : cfg.source());
+
+  const CornellDataset ds = LoadCornell(g.data_root);
+  Splits splits;
+  if (resume) {
+    splits = ReadSplits(splits_path, ds);
+  } else if (!g.split_file.empty()) {
+    splits = ReadSplits(g.split_file, ds);
+    if (splits.mode != g.split.mode)
+      throw cfg.Invalid("data.split_file", "holds a " + ToString(splits.mode) +
+                                               " split but data.split is " + ToString(g.split.mode));
+  } else {
+    splits = MakeSplits(ds, g.split);
+  }
+  if (!resume) {
+    cfg.Write(run_dir + "/config.yaml");
+    WriteSplits(splits, splits_path);
+  }
+  const ImageCache cache(ds);
+
+  torch::manual_seed(g.seed);  // weights; dropout draws from the same generator
+  GraspTask task(g, ds, cache, splits);
+  auto optimizer = MakeOptimizer(g.optim, *task.model());
+  Trainer trainer(task, *optimizer, g.train.epochs, g.train.max_steps);
+  if (resume) {
+    LoadCheckpoint(run_dir + "/checkpoints/last.pt", *task.model(), optimizer.get(), &trainer.state());
+    spdlog::info("resumed at epoch {} step {}", trainer.state().epoch, trainer.state().step);
+  }
+  trainer.AddHook(MakeMetricsHook(run_dir));
+  trainer.AddHook(MakeCheckpointHook(run_dir, cfg.Dump(), g.train.checkpoint_every));
+  trainer.AddHook(MakePlotHook(run_dir));
+  trainer.AddHook(MakeProgressHook(g.train.log_every));
+  trainer.Train();
+
+  const TrainState& s = trainer.state();
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  spdlog::info("done: {} steps in {:.0f} s; checkpoints in {}/checkpoints", s.step, seconds, run_dir);
+  return {{"run", run_dir},     {"steps", s.step},     {"epochs_done", s.epoch},
+          {"seconds", seconds}, {"val", s.val},        {"model_parameters", CountTrainable(*task.model())}};
+}
+
+}  // namespace
+
+nlohmann::json BenchGraspTraining(const Config& cfg, int warmup, int steps) {
+  const GraspTrainConfig g = ReadGraspConfig(cfg);
+  const CornellDataset ds = LoadCornell(g.data_root);
+  const Splits splits = MakeSplits(ds, g.split);
+  const ImageCache cache(ds);
+  torch::manual_seed(g.seed);
+  GraspTask task(g, ds, cache, splits);
+  auto optimizer = MakeOptimizer(g.optim, *task.model());
+  task.model()->train();
+  task.BeginEpoch(0, 0);
+  torch::Tensor loss;
+  int batch = 0;
+  int64_t images = 0;
+  auto t0 = std::chrono::steady_clock::now();
+  for (int i = 0; i < warmup + steps; ++i) {
+    if (i == warmup) {
+      t0 = std::chrono::steady_clock::now();
+      images = 0;
+    }
+    if (!task.NextLoss(&loss, &batch)) task.BeginEpoch(1, 0), task.NextLoss(&loss, &batch);
+    optimizer->zero_grad();
+    loss.backward();
+    optimizer->step();
+    images += batch;
+  }
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return {{"img_per_s", images / s}, {"batch", g.train.batch_size}, {"steps", steps},
+          {"seconds", s}, {"loader_workers", g.train.loader_workers}};
+}
+
+nlohmann::json TrainGrasp(const Config& cfg, const std::string& run_dir) {
+  if (fs::exists(run_dir + "/config.yaml") || fs::exists(run_dir + "/checkpoints"))
+    throw Error(run_dir + " already holds a run: resume it with --resume " + run_dir +
+                " or choose another --out");
+  ReadGraspConfig(cfg);  // a bad config fails here, before anything is written
+  const bool created = !fs::exists(run_dir);
+  fs::create_directories(run_dir + "/checkpoints");
+  try {
+    return Run(cfg, run_dir, false);
+  } catch (...) {
+    // Nothing half-written: a run that failed before its first checkpoint leaves no folder.
+    if (created && !fs::exists(run_dir + "/checkpoints/last.pt")) {
+      std::error_code ec;
+      fs::remove_all(run_dir, ec);
+    }
+    throw;
+  }
+}
+
+nlohmann::json ResumeGrasp(const std::string& run_dir, const std::vector<std::string>& overrides) {
+  const std::string config = run_dir + "/config.yaml";
+  if (!fs::exists(config)) throw Error(run_dir + ": not a run folder (no config.yaml)");
+  if (!fs::exists(run_dir + "/checkpoints/last.pt"))
+    throw Error(run_dir + ": no checkpoints/last.pt to resume from");
+  return Run(Config::Load(config, overrides), run_dir, true);
+}
+
+}  // namespace graspvs

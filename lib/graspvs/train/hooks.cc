@@ -1,0 +1,209 @@
+#include "graspvs/train/hooks.h"
+
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "graspvs/common/error.h"
+#include "graspvs/eval/overlay.h"
+#include "graspvs/eval/plot.h"
+#include "graspvs/train/checkpoint.h"
+
+namespace fs = std::filesystem;
+
+namespace graspvs {
+
+namespace {
+
+double Lr(Trainer& t) { return t.optimizer().param_groups().at(0).options().get_lr(); }
+
+class CheckpointHook : public Hook {
+ public:
+  CheckpointHook(std::string dir, std::string config, int64_t every)
+      : dir_(std::move(dir)), config_(std::move(config)), every_(every) {}
+
+  void AfterStep(Trainer& t) override {
+    if (every_ > 0 && t.state().step % every_ == 0) Save(t, "last.pt");
+  }
+  void AfterEpoch(Trainer& t) override {
+    TrainState& s = t.state();
+    const double score = s.val.value("score", -s.val.value("val_loss", 0.0));
+    const bool improved = score > s.best_score;
+    if (improved) s.best_score = score;
+    Save(t, "last.pt");
+    if (improved) Save(t, "best.pt");
+  }
+  void AfterTrain(Trainer& t) override {
+    if (t.state().stopped_early) Save(t, "last.pt");
+    if (!fs::exists(Path("best.pt"))) Save(t, "best.pt");
+  }
+
+ private:
+  std::string Path(const std::string& name) const { return dir_ + "/checkpoints/" + name; }
+  void Save(Trainer& t, const std::string& name) {
+    SaveCheckpoint(Path(name), *t.task().model(), t.optimizer(), t.state(), config_);
+  }
+  std::string dir_, config_;
+  int64_t every_;
+};
+
+class MetricsHook : public Hook {
+ public:
+  explicit MetricsHook(const std::string& dir) : path_(dir + "/metrics.jsonl") {}
+
+  void BeforeTrain(Trainer& t) override {
+    const TrainState& s = t.state();
+    std::vector<std::string> keep;
+    if (s.step > 0 && fs::exists(path_)) {  // resume: drop what the checkpoint does not cover
+      std::ifstream in(path_);
+      for (std::string line; std::getline(in, line);) {
+        if (line.empty()) continue;
+        const auto j = nlohmann::json::parse(line, nullptr, false);
+        if (j.is_discarded()) continue;  // a line cut by the kill
+        if (j.value("step", 0L) <= s.step) keep.push_back(line);
+      }
+    }
+    out_.open(path_, std::ios::trunc);
+    if (!out_) throw Error("cannot write " + path_);
+    for (const auto& l : keep) out_ << l << '\n';
+    out_.flush();
+  }
+  void AfterStep(Trainer& t) override {
+    const TrainState& s = t.state();
+    const nlohmann::json j = {{"kind", "step"},        {"step", s.step},
+                              {"epoch", s.epoch},      {"loss", s.loss},
+                              {"lr", Lr(t)},           {"batch_size", s.batch_size},
+                              {"seconds", s.step_seconds}};
+    out_ << j.dump() << '\n';
+    out_.flush();
+  }
+  void AfterEpoch(Trainer& t) override {
+    const TrainState& s = t.state();
+    const nlohmann::json j = {{"kind", "epoch"}, {"epoch", s.epoch}, {"step", s.step},
+                              {"train_loss", s.epoch_loss}, {"val", s.val}};
+    out_ << j.dump() << '\n';
+    out_.flush();
+  }
+
+ private:
+  std::string path_;
+  std::ofstream out_;
+};
+
+class PlotHook : public Hook {
+ public:
+  explicit PlotHook(std::string dir) : dir_(std::move(dir)) {}
+  void AfterEpoch(Trainer&) override { Draw(); }
+  void AfterTrain(Trainer&) override { Draw(); }
+
+ private:
+  void Draw() {
+    Series train{"train loss (step)", {}, {}, {200, 120, 40}};
+    Series smooth{"train loss (avg of 20)", {}, {}, {120, 40, 0}};
+    Series val{"val loss (epoch)", {}, {}, {0, 0, 220}, true};
+    std::ifstream in(dir_ + "/metrics.jsonl");
+    double ema = NAN;
+    for (std::string line; std::getline(in, line);) {
+      const auto j = nlohmann::json::parse(line, nullptr, false);
+      if (j.is_discarded()) continue;
+      const double step = j.value("step", 0.0);
+      if (j.value("kind", "") == "step") {
+        const double l = j.value("loss", NAN);
+        train.x.push_back(step);
+        train.y.push_back(l);
+        ema = std::isnan(ema) ? l : ema + (l - ema) / 20;
+        smooth.x.push_back(step);
+        smooth.y.push_back(ema);
+      } else if (j.contains("val") && j["val"].contains("val_loss")) {
+        val.x.push_back(step);
+        val.y.push_back(j["val"]["val_loss"].get<double>());
+      }
+    }
+    PlotOptions o;
+    o.title = "graspvs training: " + dir_;
+    o.x_label = "step";
+    o.y_label = "MSE loss";
+    o.log_y = true;
+    WriteImage(dir_ + "/loss.png", PlotSeries({train, smooth, val}, o));
+  }
+  std::string dir_;
+};
+
+std::string Duration(double s) {
+  char b[32];
+  if (!std::isfinite(s) || s < 0) return "?";
+  const long t = std::lround(s);
+  if (t >= 3600)
+    std::snprintf(b, sizeof b, "%ldh%02ldm", t / 3600, t / 60 % 60);
+  else
+    std::snprintf(b, sizeof b, "%ldm%02lds", t / 60, t % 60);
+  return b;
+}
+
+class ProgressHook : public Hook {
+ public:
+  explicit ProgressHook(int every) : every_(every), tty_(isatty(STDERR_FILENO)) {}
+
+  void BeforeTrain(Trainer& t) override {
+    const TrainState& s = t.state();
+    total_ = s.epochs * s.batches_per_epoch;
+    if (s.max_steps > 0) total_ = std::min(total_, s.max_steps);
+    spdlog::info("training: {} epochs x {} batches = {} steps{}", s.epochs, s.batches_per_epoch,
+                 total_, s.step > 0 ? " (resuming at step " + std::to_string(s.step) + ")" : "");
+  }
+  void AfterStep(Trainer& t) override {
+    const TrainState& s = t.state();
+    const double rate = s.batch_size / std::max(s.step_seconds, 1e-9);
+    rate_ = rate_ <= 0 ? rate : rate_ + (rate - rate_) * 0.1;  // images/s, smoothed
+    step_s_ = step_s_ <= 0 ? s.step_seconds : step_s_ + (s.step_seconds - step_s_) * 0.1;
+    loss_ = std::isnan(loss_) ? s.loss : loss_ + (s.loss - loss_) * 0.1;
+    const double eta = (total_ - s.step) * step_s_;
+    char line[256];
+    std::snprintf(line, sizeof line, "epoch %d/%d step %ld/%ld loss %.4g  %.1f img/s  ETA %s",
+                  s.epoch + 1, s.epochs, static_cast<long>(s.step), static_cast<long>(total_),
+                  loss_, rate_, Duration(eta).c_str());
+    if (tty_) {
+      const int width = 24;
+      const int filled = static_cast<int>(width * s.step / std::max<int64_t>(total_, 1));
+      std::fprintf(stderr, "\r[%s%s] %s\033[K", std::string(filled, '#').c_str(),
+                   std::string(width - filled, '.').c_str(), line);
+      std::fflush(stderr);
+    } else if (s.step % every_ == 0 || s.step == total_) {
+      spdlog::info("{}", line);
+    }
+  }
+  void AfterEpoch(Trainer& t) override {
+    if (tty_) std::fprintf(stderr, "\n");
+    const TrainState& s = t.state();
+    spdlog::info("epoch {} done: train loss {:.4g}, val {}", s.epoch, s.epoch_loss, s.val.dump());
+  }
+  void AfterTrain(Trainer& t) override {
+    if (tty_ && t.state().stopped_early) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  int every_;
+  bool tty_;
+  int64_t total_ = 0;
+  double rate_ = 0, step_s_ = 0, loss_ = NAN;
+};
+
+}  // namespace
+
+std::unique_ptr<Hook> MakeCheckpointHook(const std::string& run_dir, const std::string& config,
+                                         int64_t every) {
+  return std::make_unique<CheckpointHook>(run_dir, config, every);
+}
+std::unique_ptr<Hook> MakeMetricsHook(const std::string& run_dir) {
+  return std::make_unique<MetricsHook>(run_dir);
+}
+std::unique_ptr<Hook> MakePlotHook(const std::string& run_dir) {
+  return std::make_unique<PlotHook>(run_dir);
+}
+std::unique_ptr<Hook> MakeProgressHook(int every) { return std::make_unique<ProgressHook>(every); }
+
+}  // namespace graspvs

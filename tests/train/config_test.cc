@@ -1,0 +1,84 @@
+#include "graspvs/train/config.h"
+
+#include <gtest/gtest.h>
+
+#include "graspvs/train/grasp_config.h"
+#include "test_util.h"
+
+namespace graspvs {
+namespace {
+
+std::string ErrorOf(const std::string& yaml, const std::vector<std::string>& sets = {}) {
+  test::TempDir t;
+  t.Write("c.yaml", yaml);
+  try {
+    ReadGraspConfig(Config::Load(t / "c.yaml", sets));
+  } catch (const ConfigError& e) {
+    const std::string msg = e.what();
+    const size_t at = msg.find("c.yaml");
+    return at == std::string::npos ? msg : msg.substr(at);  // drop the temp folder
+  }
+  return "";
+}
+
+TEST(Config, DefaultsAreThePapers) {
+  const GraspTrainConfig g = ReadGraspConfig(Config::Defaults());
+  EXPECT_EQ(g.optim.name, "nadam");
+  EXPECT_DOUBLE_EQ(g.optim.lr, 0.002);
+  EXPECT_DOUBLE_EQ(g.optim.eps, 1e-7);
+  EXPECT_EQ(g.train.batch_size, 144);
+  EXPECT_EQ(g.train.epochs, 30);
+  EXPECT_EQ(g.crop.window, 320);
+  EXPECT_EQ(g.crop.out_size, 224);
+  EXPECT_DOUBLE_EQ(g.split.train, 0.84);
+  EXPECT_DOUBLE_EQ(g.eval.rule.max_angle_deg, 30);
+  EXPECT_EQ(g.model.input_size, 224);
+}
+
+TEST(Config, FileAndOverridesApplyInOrder) {
+  test::TempDir t;
+  t.Write("c.yaml", "train:\n  epochs: 3\n  batch_size: 12\ndata:\n  split: ow\n");
+  const Config c = Config::Load(t / "c.yaml", {"train.epochs=5", "crop.stride=20.5"});
+  const GraspTrainConfig g = ReadGraspConfig(c);
+  EXPECT_EQ(g.train.epochs, 5);
+  EXPECT_EQ(g.train.batch_size, 12);
+  EXPECT_DOUBLE_EQ(g.crop.stride, 20.5);
+  EXPECT_EQ(g.split.mode, SplitMode::kObjectWise);
+  EXPECT_EQ(g.optim.lr, 0.002);  // untouched keys keep their defaults
+  EXPECT_EQ(c.Where("train.epochs"), "--set train.epochs=5");
+  EXPECT_EQ(c.Where("train.batch_size"), (t / "c.yaml") + ":3");
+  EXPECT_EQ(c.Where("optim.lr"), "defaults");
+}
+
+TEST(Config, ErrorsNameFileLineAndKey) {
+  EXPECT_EQ(ErrorOf("train:\n  bach_size: 4\n"), "c.yaml:2: unknown key 'train.bach_size'");
+  EXPECT_EQ(ErrorOf("trian:\n  epochs: 4\n"), "c.yaml:1: unknown key 'trian'");
+  EXPECT_EQ(ErrorOf("train:\n  batch_size: many\n"),
+            "c.yaml:2: train.batch_size must be an integer, got 'many'");
+  EXPECT_EQ(ErrorOf("crop:\n  stride: 0\n"), "c.yaml:2: crop.stride must be >= 1 px");
+  EXPECT_EQ(ErrorOf("optim:\n  lr: -1\n"), "c.yaml:2: optim.lr must be > 0");
+  EXPECT_EQ(ErrorOf("data:\n  split: random\n"), "c.yaml:2: data.split must be iw or ow");
+  EXPECT_EQ(ErrorOf("train: 5\n"), "c.yaml:1: 'train' is a section: give keys under it");
+  EXPECT_EQ(ErrorOf("seed:\n  x: 1\n"), "c.yaml:1: 'seed' takes a single value");
+  EXPECT_EQ(ErrorOf("train:\n  epochs: [1, 2]\n"), "c.yaml:2: 'train.epochs' takes a single value");
+  EXPECT_EQ(ErrorOf("data:\n  test_fraction: 0.5\n"),
+            "c.yaml:2: data.train_fraction + data.val_fraction + data.test_fraction must sum to 1");
+  EXPECT_EQ(ErrorOf("eval:\n  overlays: -1\n"), "c.yaml:2: eval.overlays must be >= 0");
+  EXPECT_NE(ErrorOf("train: {epochs: 3\n").find("c.yaml:"), std::string::npos);  // bad YAML
+  EXPECT_EQ(ErrorOf("", {"train.epoch=3"}), "--set train.epoch=3: unknown key 'train.epoch'");
+  EXPECT_EQ(ErrorOf("", {"train.epochs=0"}), "--set train.epochs=0: train.epochs must be >= 1");
+  EXPECT_EQ(ErrorOf("", {"train"}), "--set train: expected key=value");
+  EXPECT_EQ(ErrorOf("", {"train=3"}), "--set train=3: 'train' is a section");
+}
+
+TEST(Config, DumpRoundTripsThroughFromYaml) {
+  const Config c = Config::Load("", {"train.epochs=7", "data.split=ow", "data.split_file=x.json"});
+  const Config back = Config::FromYaml(c.Dump(), "stored");
+  EXPECT_EQ(back.Dump(), c.Dump());
+  EXPECT_EQ(back.Get<int>("train.epochs"), 7);
+  EXPECT_EQ(back.Get<std::string>("data.split_file"), "x.json");
+  EXPECT_EQ(Config::Defaults().Get<std::string>("data.split_file"), "");
+}
+
+}  // namespace
+}  // namespace graspvs

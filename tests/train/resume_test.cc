@@ -1,0 +1,126 @@
+// A killed run resumes and, with one thread, repeats the uninterrupted run's losses exactly.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "graspvs/serve/runtime.h"
+#include "graspvs/train/config.h"
+#include "graspvs/train/grasp_train.h"
+#include "test_util.h"
+
+namespace fs = std::filesystem;
+
+namespace graspvs {
+namespace {
+
+// A tiny, fast run: 64 px inputs, a coarse crop grid, 2 epochs of 5 batches of 8.
+std::vector<std::string> Tiny(const std::string& extra = "") {
+  std::vector<std::string> s = {"data.root=" + test::SampleDir(), "crop.out_size=64",
+                                "crop.stride=80", "train.batch_size=8", "train.epochs=2",
+                                "train.checkpoint_every=2", "train.log_every=100", "seed=3"};
+  if (!extra.empty()) s.push_back(extra);
+  return s;
+}
+
+std::vector<double> Losses(const std::string& run) {
+  std::vector<double> out;
+  std::ifstream in(run + "/metrics.jsonl");
+  for (std::string line; std::getline(in, line);) {
+    const auto j = nlohmann::json::parse(line, nullptr, false);
+    if (j.is_discarded()) break;  // a line being written right now
+    if (j["kind"] == "step") {
+      EXPECT_EQ(j["step"].get<size_t>(), out.size() + 1) << run;
+      out.push_back(j["loss"].get<double>());
+    }
+  }
+  return out;
+}
+
+class Resume : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { InitThreads(1); }
+};
+
+TEST_F(Resume, StoppedRunContinuesWithIdenticalLosses) {
+  test::TempDir t;
+  const nlohmann::json whole = TrainGrasp(Config::Load("", Tiny()), t / "whole");
+  const std::vector<double> ref = Losses(t / "whole");
+  ASSERT_GE(ref.size(), 8u);
+  const int64_t per_epoch = static_cast<int64_t>(ref.size()) / 2;
+
+  // Stop mid-epoch 1 (step 3), resume to the end.
+  TrainGrasp(Config::Load("", Tiny("train.max_steps=3")), t / "split");
+  EXPECT_EQ(Losses(t / "split").size(), 3u);
+  const nlohmann::json resumed = ResumeGrasp(t / "split", {"train.max_steps=0"});
+  EXPECT_EQ(resumed["steps"], whole["steps"]);
+  const std::vector<double> got = Losses(t / "split");
+  ASSERT_EQ(got.size(), ref.size());
+  for (size_t i = 0; i < ref.size(); ++i) EXPECT_EQ(got[i], ref[i]) << "step " << i + 1;
+  EXPECT_EQ(resumed["val"], whole["val"]);
+  EXPECT_GT(per_epoch, 3);
+  EXPECT_TRUE(fs::exists(t / "split/checkpoints/best.pt"));
+  EXPECT_TRUE(fs::exists(t / "split/loss.png"));
+}
+
+TEST_F(Resume, SigkilledProcessResumes) {
+  test::TempDir t;
+  TrainGrasp(Config::Load("", Tiny()), t / "whole");
+  const std::vector<double> ref = Losses(t / "whole");
+
+  // The real thing: start the binary, kill -9 it once it has checkpointed, resume it.
+  std::vector<std::string> args = {GRASPVS_BINARY, "--threads", "1", "-q", "train", "--out", t / "killed"};
+  for (const auto& s : Tiny()) {
+    args.push_back("--set");
+    args.push_back(s);
+  }
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    freopen("/dev/null", "w", stdout);
+    freopen("/dev/null", "w", stderr);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (Losses(t / "killed").size() < 5 && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the run ended before it could be killed";
+  ASSERT_TRUE(fs::exists(t / "killed/checkpoints/last.pt"));
+
+  const auto r = test::RunGraspvs("--threads 1 -q train --resume " + (t / "killed") + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::vector<double> got = Losses(t / "killed");
+  ASSERT_EQ(got.size(), ref.size());
+  for (size_t i = 0; i < ref.size(); ++i) EXPECT_EQ(got[i], ref[i]) << "step " << i + 1;
+}
+
+TEST_F(Resume, RefusesToOverwriteARunAndCleansUpAFailedStart) {
+  test::TempDir t;
+  TrainGrasp(Config::Load("", Tiny("train.max_steps=1")), t / "run");
+  EXPECT_THROW(TrainGrasp(Config::Load("", Tiny()), t / "run"), Error);
+  // A dataset that does not exist: the error names it and no run folder is left behind.
+  try {
+    TrainGrasp(Config::Load("", Tiny("data.root=" + (t / "missing"))), t / "bad");
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("missing: not a directory"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(t / "bad"));
+  EXPECT_THROW(ResumeGrasp(t / "nothing", {}), Error);
+}
+
+}  // namespace
+}  // namespace graspvs
