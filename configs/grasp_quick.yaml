@@ -5,6 +5,8 @@
 data:
   root: datasets/cornell-sample
   split: iw
+  train_fraction: 0.80      # 5% validation (4 images) instead of the paper's 1% (1 image), so
+  val_fraction: 0.05        # that checkpoints/best.pt is picked on more than one picture
 crop:
   stride: 40
 train:

@@ -1,5 +1,6 @@
 #include "graspvs/data/grasp_batches.h"
 
+#include <chrono>
 #include <opencv2/imgcodecs.hpp>
 
 #include "graspvs/common/error.h"
@@ -103,7 +104,9 @@ void GraspBatchPrefetcher::Work() {
 bool GraspBatchPrefetcher::Next(GraspBatch* out) {
   std::unique_lock<std::mutex> lock(mu_);
   if (next_to_give_ >= num_batches_) return false;
+  const auto t0 = std::chrono::steady_clock::now();
   cv_.wait(lock, [&] { return error_ || ready_.count(next_to_give_) > 0; });
+  last_wait_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (error_) std::rethrow_exception(error_);
   auto it = ready_.find(next_to_give_);
   *out = std::move(it->second);

@@ -57,6 +57,8 @@ class GraspBatchPrefetcher {
   int64_t NumBatches() const { return num_batches_; }
   // False when the epoch is over.
   bool Next(GraspBatch* out);
+  // How long the last Next() waited for its batch: > 0 means the loader is the bottleneck.
+  double LastWaitSeconds() const { return last_wait_; }
 
  private:
   void Work();
@@ -69,6 +71,7 @@ class GraspBatchPrefetcher {
   const CropOptions crop_;
   int64_t num_batches_ = 0;
   int capacity_ = 2;
+  double last_wait_ = 0;
 
   std::mutex mu_;
   std::condition_variable cv_;

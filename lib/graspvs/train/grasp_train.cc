@@ -65,6 +65,7 @@ class GraspTask : public TrainTask {
     *batch_size = current_.size;
     return true;
   }
+  double LastDataWaitSeconds() const override { return prefetch_ ? prefetch_->LastWaitSeconds() : 0; }
   nlohmann::json Validate() override {
     if (val_index_.empty()) return {{"val_loss", nullptr}, {"score", 0.0}};
     GraspPredictor p = PlainPredictor(model_, cfg_.crop);

@@ -77,7 +77,7 @@ class MetricsHook : public Hook {
     const nlohmann::json j = {{"kind", "step"},        {"step", s.step},
                               {"epoch", s.epoch},      {"loss", s.loss},
                               {"lr", Lr(t)},           {"batch_size", s.batch_size},
-                              {"seconds", s.step_seconds}};
+                              {"seconds", s.step_seconds}, {"data_seconds", s.data_seconds}};
     out_ << j.dump() << '\n';
     out_.flush();
   }

@@ -36,6 +36,7 @@ void Trainer::Train() {
         throw Error("training diverged: loss is " + std::to_string(state_.loss) + " at step " +
                     std::to_string(state_.step + 1) + " (try a lower optim.lr)");
       state_.batch_size = batch_size;
+      state_.data_seconds = task_.LastDataWaitSeconds();
       ++state_.step;
       ++state_.batch_in_epoch;
       const auto t1 = Clock::now();

@@ -25,6 +25,8 @@ class TrainTask {
   // Metrics on the validation split (eval mode). Must hold "val_loss"; "score" (higher is
   // better) selects checkpoints/best.pt.
   virtual nlohmann::json Validate() = 0;
+  // Seconds the last NextLoss() waited for data (0 if the loader kept ahead).
+  virtual double LastDataWaitSeconds() const { return 0; }
 };
 
 // Everything the loop and its hooks share. Saved in checkpoints (the counters and best score).
@@ -40,6 +42,7 @@ struct TrainState {
   double loss = 0;
   int batch_size = 0;
   double step_seconds = 0;      // wall time of the last step, data wait included
+  double data_seconds = 0;      // of which waiting for the loader
   // Per epoch, set by the loop.
   double epoch_loss = 0;        // mean training loss of the epoch
   nlohmann::json val;           // the task's Validate() of the last epoch
