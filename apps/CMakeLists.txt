@@ -7,6 +7,7 @@ add_executable(graspvs
   graspvs/cmd_eval.cc
   graspvs/cmd_predict.cc
   graspvs/cmd_bench.cc
+  graspvs/cmd_vs_label.cc
 )
 target_link_libraries(graspvs PRIVATE graspvs_torch graspvs_core CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
 # The binary sits at build/graspvs so that README commands stay short.

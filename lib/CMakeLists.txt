@@ -4,6 +4,7 @@ add_library(graspvs_core
   graspvs/common/error.cc
   graspvs/common/rng.cc
   graspvs/geometry/rectangle.cc
+  graspvs/geometry/pose.cc
   graspvs/data/cornell.cc
   graspvs/data/splits.cc
   graspvs/data/crops.cc
@@ -34,6 +35,7 @@ add_library(graspvs_torch
   graspvs/train/grasp_train.cc
   graspvs/eval/grasp_eval.cc
   graspvs/serve/grasp_predictor.cc
+  graspvs/serve/grasp_engine.cc
   graspvs/serve/runtime.cc
 )
 target_link_libraries(graspvs_torch PUBLIC graspvs_core ${TORCH_LIBRARIES} PRIVATE spdlog::spdlog)

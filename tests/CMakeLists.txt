@@ -6,6 +6,7 @@ include(GoogleTest)
 add_executable(graspvs_core_tests
   test_util.cc
   geometry/rectangle_test.cc
+  geometry/pose_test.cc
   data/cornell_test.cc
   data/splits_test.cc
   data/crops_test.cc
@@ -27,6 +28,7 @@ add_executable(graspvs_torch_tests
   models/grasp_net_test.cc
   optim/nadam_test.cc
   train/resume_test.cc
+  serve/grasp_engine_test.cc
 )
 target_include_directories(graspvs_torch_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(graspvs_torch_tests PRIVATE graspvs_torch GTest::gtest_main)

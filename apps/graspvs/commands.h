@@ -14,6 +14,7 @@ void RegisterTrain(CLI::App& root);
 void RegisterEval(CLI::App& root);
 void RegisterPredict(CLI::App& root);
 void RegisterBench(CLI::App& root);
+void RegisterVsLabel(CLI::App& root);
 
 // Prints exactly one JSON object on stdout (the CLI contract) followed by a newline.
 void PrintJson(const nlohmann::json& j);

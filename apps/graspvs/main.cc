@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
   graspvs::app::RegisterEval(app);
   graspvs::app::RegisterPredict(app);
   graspvs::app::RegisterBench(app);
+  graspvs::app::RegisterVsLabel(app);
 
   try {
     app.parse(argc, argv);

@@ -110,6 +110,27 @@ TEST(Cli, ScoreErrorsNameTheFileAndLine) {
   EXPECT_NE(r.err.find("--pred is required"), std::string::npos) << r.err;
 }
 
+TEST(Cli, VsLabel) {
+  auto r = RunGraspvs("vs-label --desired '0.288 0.344 0.532 175.8 -5.5 90' --current "
+                      "'0.288, 0.344, 0.532, 175.8, -5.5, 90' --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const auto& x : nlohmann::json::parse(r.out)["v"]) EXPECT_EQ(x.get<double>(), 0.0);
+  // Current 0.1 m above the desired camera along its own z: go back along -z, no rotation.
+  r = RunGraspvs("vs-label --desired '0 0 0 0 0 0' --current '0 0 0.1 0 0 0' --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto v = nlohmann::json::parse(r.out)["v"];
+  ASSERT_EQ(v.size(), 6u);
+  const double expect[6] = {0, 0, -0.1, 0, 0, 0};
+  for (int i = 0; i < 6; ++i) EXPECT_NEAR(v[i].get<double>(), expect[i], 1e-12) << i;
+  // A pure rotation of 10 deg about z: angular label -10 deg about z, in rad.
+  r = RunGraspvs("vs-label --desired '0 0 0 0 0 0' --current '0 0 0 0 0 10' --json");
+  EXPECT_NEAR(nlohmann::json::parse(r.out)["v"][5].get<double>(), -10 * M_PI / 180, 1e-12);
+  r = RunGraspvs("vs-label --desired '0 0 0' --current '0 0 0 0 0 0' --json");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.out, "");
+  EXPECT_NE(r.err.find("--desired: expected 6 numbers"), std::string::npos) << r.err;
+}
+
 TEST(Cli, DatasetSummaryOfTheSample) {
   TempDir t;
   const auto r = RunGraspvs("dataset --root " + test::SampleDir() + " --out " + t.path() + " --json");

@@ -5,6 +5,7 @@
 
 #include "graspvs/data/grasp_batches.h"
 #include "graspvs/models/grasp_codec.h"
+#include "graspvs/serve/grasp_engine.h"
 #include "graspvs/serve/grasp_predictor_impl.h"
 #include "graspvs/train/checkpoint.h"
 #include "graspvs/train/config.h"
@@ -40,7 +41,7 @@ GraspPredictor GraspPredictor::FromCheckpoint(const std::string& path_or_run, bo
   model->eval();
   GraspPredictor p = PlainPredictor(model, g.crop);
   p.impl_->checkpoint = path;
-  (void)fast;  // the fast path (serve/grasp_engine) plugs in here
+  if (fast) p.impl_->forward = CompileGraspNet(model);
   return p;
 }
 
@@ -49,8 +50,9 @@ GraspPredictor GraspPredictor::Untrained(bool fast) {
   torch::manual_seed(g.seed);
   GraspNet model = GraspModels().Build(g.model.name, g.model);
   model->eval();
-  (void)fast;
-  return PlainPredictor(model, g.crop);
+  GraspPredictor p = PlainPredictor(model, g.crop);
+  if (fast) p.impl_->forward = CompileGraspNet(model);
+  return p;
 }
 
 const CropOptions& GraspPredictor::crop() const { return impl_->crop; }

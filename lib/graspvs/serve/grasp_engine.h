@@ -1,0 +1,46 @@
+// The grasp CNN's fast inference path: GraspNet's eval-mode forward, rebuilt once for this CPU.
+//
+// CompileGraspNet snapshots the model's weights (later changes to the model are not seen) and
+// returns a function equivalent to model->forward(x) in eval mode (batch norm with its running
+// statistics, no dropout), to ~1e-6 on O(1) outputs. How (grasp_engine.cc):
+//  - each batch norm is folded into the preceding convolution's weights and bias (in double);
+//  - the four convolutions (ReLU fused) and the three max-pools run as oneDNN primitives with
+//    prepacked weights, created once per input shape through oneDNN's C API (the libdnnl.so.2
+//    that LibTorch itself loads), activations channels-last / oneDNN-blocked, every buffer
+//    allocated once; for stride-1 3x3 convolutions Winograd and direct are both built on the
+//    first call with a new shape, timed, and the faster kept;
+//  - the fully connected layers run as BLAS matrix-vector products (batch 1) or products.
+// Without oneDNN 2.x's C API (or with options.onednn off) the convolutions run as LibTorch's
+// prepacked mkldnn ops instead (what torch.jit.optimize_for_inference uses); same results.
+//
+// Calls on one compiled function are serialised (it owns its buffers); compile one per thread to
+// run in parallel. Threads: LibTorch's intra-op count (at::set_num_threads), as oneDNN uses it.
+#pragma once
+
+#include <functional>
+#include <string>
+
+namespace at {
+class Tensor;
+}  // namespace at
+
+namespace graspvs {
+
+class GraspNet;
+
+struct GraspEngineOptions {
+  enum class Winograd { kAuto, kOn, kOff };
+  bool onednn = true;                  // oneDNN primitives through its C API, when available
+  Winograd winograd = Winograd::kAuto;  // kAuto: time Winograd and direct per shape, keep faster
+};
+
+// x: [N, 3, S, S] float, best in channels-last memory (as InputTensor makes it); returns [N, 5].
+std::function<at::Tensor(const at::Tensor&)> CompileGraspNet(GraspNet model,
+                                                             const GraspEngineOptions& options = {});
+
+// What a compiled function runs for n images of side `side` on this machine, e.g. "oneDNN 2.6.3:
+// conv1 brgconv:avx512_core + pool jit:avx512_core, ... (timed: winograd 0.61 ms, direct 0.55 ms,
+// 2 threads)". For logs and tests; builds (and times) the plan, so it costs a forward or two.
+std::string DescribeGraspEngine(GraspNet model, const GraspEngineOptions& options, int n, int side);
+
+}  // namespace graspvs
