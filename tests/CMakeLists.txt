@@ -26,6 +26,7 @@ gtest_discover_tests(graspvs_core_tests DISCOVERY_TIMEOUT 60)
 add_executable(graspvs_torch_tests
   test_util.cc
   models/grasp_net_test.cc
+  models/vs_nets_test.cc
   optim/nadam_test.cc
   train/resume_test.cc
   serve/grasp_engine_test.cc

@@ -60,6 +60,7 @@ int64_t CountTrainable(const torch::nn::Module& m) {
 }  // namespace graspvs
 
 #include "graspvs/models/catalog.h"
+#include "graspvs/models/vs_nets.h"
 
 namespace graspvs {
 
@@ -67,6 +68,8 @@ std::map<std::string, int64_t> TrainableParameterCounts() {
   std::map<std::string, int64_t> counts;
   // "grasp" is the contract's key for the grasp CNN (DESIGN.md: graspvs info).
   counts["grasp"] = CountTrainable(*GraspModels().Build("grasp_cnn", ModelOptions{}));
+  for (const std::string& name : VsModels().Names())
+    counts[name] = CountTrainable(*VsModels().Build(name, VsNetOptions{}));
   return counts;
 }
 
