@@ -27,6 +27,7 @@ target_compile_definitions(graspvs_core PUBLIC GRASPVS_VERSION="${PROJECT_VERSIO
 
 # graspvs_torch: what links LibTorch (models, optimiser, trainer, evaluation, inference).
 add_library(graspvs_torch
+  graspvs/models/trunk.cc
   graspvs/models/grasp_net.cc
   graspvs/models/vs_nets.cc
   graspvs/optim/nadam.cc

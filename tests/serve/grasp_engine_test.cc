@@ -36,13 +36,13 @@ GraspNet RandomisedModel(uint64_t seed) {
   torch::manual_seed(seed);
   GraspNet model;
   torch::NoGradGuard no_grad;
-  for (auto* bn : {&model->bn1, &model->bn2, &model->bn3}) {
+  for (auto* bn : {&model->trunk->bn1, &model->trunk->bn2, &model->trunk->bn3}) {
     (*bn)->running_mean.uniform_(-0.5, 0.5);
     (*bn)->running_var.uniform_(0.3, 3.0);
     (*bn)->weight.uniform_(0.5, 1.5);
     (*bn)->bias.uniform_(-0.3, 0.3);
   }
-  model->out->weight.mul_(40);
+  model->head->out->weight.mul_(40);
   model->eval();
   return model;
 }
@@ -115,8 +115,8 @@ TEST(GraspEngine, SnapshotsTheWeights) {
   const torch::Tensor before = fast(in.x);
   {
     torch::NoGradGuard no_grad;
-    model->conv2->weight.mul_(2);
-    model->bn2->running_var.mul_(4);
+    model->trunk->conv2->weight.mul_(2);
+    model->trunk->bn2->running_var.mul_(4);
   }
   EXPECT_EQ(MaxAbsDiff(fast(in.x), before), 0.0);
 }

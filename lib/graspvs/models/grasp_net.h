@@ -3,22 +3,18 @@
 #pragma once
 
 #include <torch/nn/module.h>
-#include <torch/nn/modules/batchnorm.h>
-#include <torch/nn/modules/conv.h>
-#include <torch/nn/modules/dropout.h>
-#include <torch/nn/modules/linear.h>
 
 #include <string>
 
 #include "graspvs/models/options.h"
 #include "graspvs/models/registry.h"
+#include "graspvs/models/trunk.h"
 
 namespace graspvs {
 
 
-// conv 32 (3x3, s2, pad 1) + BN + pool; conv 164 (3x3, s2, pad 1) + BN + pool;
-// conv 96 (3x3, s1, pad 1) + BN; conv 128 (3x3, s1, no pad) + pool; flatten (4,608 at 224);
-// FC 256 + dropout; FC 256; linear 5. ReLU after every layer but the last.
+// The shared conv trunk (trunk.h); flatten (4,608 at 224); FC 256 + dropout; FC 256; linear 5.
+// ReLU after every layer but the last.
 class GraspNetImpl : public torch::nn::Module {
  public:
   explicit GraspNetImpl(const ModelOptions& options = {});
@@ -26,10 +22,8 @@ class GraspNetImpl : public torch::nn::Module {
   torch::Tensor forward(torch::Tensor x);
   int64_t FlattenSize() const { return flatten_; }
 
-  torch::nn::Conv2d conv1{nullptr}, conv2{nullptr}, conv3{nullptr}, conv4{nullptr};
-  torch::nn::BatchNorm2d bn1{nullptr}, bn2{nullptr}, bn3{nullptr};
-  torch::nn::Linear fc1{nullptr}, fc2{nullptr}, out{nullptr};
-  torch::nn::Dropout drop{nullptr};
+  ConvTrunk trunk{nullptr};
+  RegressionHead head{nullptr};
 
  private:
   int64_t flatten_ = 0;

@@ -4,12 +4,9 @@
 #pragma once
 
 #include <torch/nn/module.h>
-#include <torch/nn/modules/batchnorm.h>
-#include <torch/nn/modules/conv.h>
-#include <torch/nn/modules/dropout.h>
-#include <torch/nn/modules/linear.h>
 
 #include "graspvs/models/registry.h"
+#include "graspvs/models/trunk.h"
 
 namespace graspvs {
 
@@ -34,10 +31,8 @@ class VsDirectImpl : public VsNetImpl {
   int64_t FlattenSize() const { return flatten_; }
 
  private:
-  torch::nn::Conv2d conv1{nullptr}, conv2{nullptr}, conv3{nullptr}, conv4{nullptr};
-  torch::nn::BatchNorm2d bn1{nullptr}, bn2{nullptr}, bn3{nullptr};
-  torch::nn::Linear fc1{nullptr}, fc2{nullptr}, out{nullptr};
-  torch::nn::Dropout drop{nullptr};
+  ConvTrunk trunk{nullptr};
+  RegressionHead head{nullptr};
   int64_t flatten_ = 0;
 };
 

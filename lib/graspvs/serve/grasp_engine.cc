@@ -570,9 +570,12 @@ class GraspEngine {
     torch::NoGradGuard no_grad;
     GraspNetImpl& m = *model;
     // Mirrors GraspNetImpl::forward (tests/serve/grasp_engine_test.cc checks that they agree).
-    convs_ = {Fold(m.conv1, m.bn1, true), Fold(m.conv2, m.bn2, true), Fold(m.conv3, m.bn3, false),
-              Fold(m.conv4, nullptr, true)};
-    head_ = {Snapshot(m.fc1, true), Snapshot(m.fc2, true), Snapshot(m.out, false)};
+    const ConvTrunkImpl& t = *m.trunk;
+    TORCH_CHECK(!t.pool_after_conv3(), "grasp engine: a trunk with a pool after conv3 is not supported");
+    convs_ = {Fold(t.conv1, t.bn1, true), Fold(t.conv2, t.bn2, true), Fold(t.conv3, t.bn3, false),
+              Fold(t.conv4, nullptr, true)};
+    const RegressionHeadImpl& h = *m.head;
+    head_ = {Snapshot(h.fc1, true), Snapshot(h.fc2, true), Snapshot(h.out, false)};
     in_channels_ = convs_[0].w.size(1);
     if (options.onednn) dnnl_ = DnnlContext::Create();
   }
