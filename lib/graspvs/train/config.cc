@@ -40,15 +40,12 @@ Config Config::Defaults() {
 Config Config::Load(const std::string& path, const std::vector<std::string>& overrides) {
   Config c = Defaults();
   if (!path.empty()) {
-    if (!std::filesystem::is_regular_file(path)) throw ConfigError(path + ": cannot open config");
-    YAML::Node user;
-    try {
-      user = YAML::LoadFile(path);
-    } catch (const YAML::Exception& e) {
-      throw ConfigError(Place(path, e.mark) + ": not valid YAML: " + e.msg);
-    }
-    c.MergeUser(user, path);
-    c.source_ = path;
+    std::ifstream in(path);
+    if (!std::filesystem::is_regular_file(path) || !in)
+      throw ConfigError(path + ": cannot open config");
+    std::stringstream text;
+    text << in.rdbuf();
+    c = FromYaml(text.str(), path);
   }
   for (const std::string& o : overrides) {
     const size_t eq = o.find('=');
@@ -59,6 +56,7 @@ Config Config::Load(const std::string& path, const std::vector<std::string>& ove
   return c;
 }
 
+// Defaults, then a YAML text: the one path for a config file and a checkpoint's stored config.
 Config Config::FromYaml(const std::string& yaml, const std::string& origin) {
   Config c = Defaults();
   YAML::Node user;
