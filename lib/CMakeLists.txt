@@ -46,6 +46,7 @@ add_library(graspvs_torch
   graspvs/train/hooks.cc
   graspvs/train/run.cc
   graspvs/train/grasp_train.cc
+  graspvs/train/vs_loss.cc
   graspvs/train/vs_train.cc
   graspvs/eval/grasp_eval.cc
   graspvs/eval/vs_eval.cc

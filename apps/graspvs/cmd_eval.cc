@@ -36,6 +36,12 @@ void EvalVs(const Config& cfg) {
                 c["zero_velocity_mse"].get<double>());
   std::printf("  MSE %.4f (mean of 6; sum %.4f; zero velocity %.4f), in cm/s and deg/s\n", r["mse"].get<double>(),
               r["mse_sum"].get<double>(), r["zero_velocity_mse"].get<double>());
+  std::printf("  by |label| (cm/s, deg/s)  pairs      MSE  zero-v MSE  mean cos  right way\n");
+  for (const auto& b : r["by_label_norm"])
+    std::printf("  %-22s %7lld %8.4f %11.4f %9.3f %9.1f%%\n", b["label_norm"].get<std::string>().c_str(),
+                static_cast<long long>(b["pairs"].get<int64_t>()), b["mse"].get<double>(),
+                b["zero_velocity_mse"].get<double>(), b["mean_cosine"].get<double>(),
+                100 * b["right_way"].get<double>());
   std::printf("  batch-1 %.2f ms (%.1f fps); %lld parameters at this input size (paper %lld at 640x360)\n", r["batch1_ms"].get<double>(),
               r["fps"].get<double>(), static_cast<long long>(r["parameters"].get<int64_t>()),
               static_cast<long long>(r["paper_parameters"].get<int64_t>()));

@@ -10,10 +10,11 @@ VsController MakeController(const SimConfig& sim, const std::string& vs_checkpoi
   if (vs_checkpoint.empty()) throw OptionError("servo.controller cnn needs --vs-checkpoint RUN (or --controller pbvs)");
   *holder = std::make_unique<VsPredictor>(VsPredictor::FromCheckpoint(vs_checkpoint));
   VsPredictor* vs = holder->get();
-  return [vs](const cv::Mat& desired, const cv::Mat& current, const Eigen::Isometry3d&) {
+  VsController cnn = [vs](const cv::Mat& desired, const cv::Mat& current, const Eigen::Isometry3d&) {
     const auto v = vs->Predict(desired, current);
     return Twist(Eigen::Map<const Twist>(v.data()));
   };
+  return sim.antisymmetric ? Antisymmetrized(std::move(cnn)) : cnn;
 }
 
 }  // namespace graspvs::app

@@ -14,6 +14,7 @@ void PrintJson(const nlohmann::json& j) { std::cout << j.dump() << std::endl; }
 }  // namespace graspvs::app
 
 int main(int argc, char** argv) {
+  graspvs::KeepFreedMemory();  // before the first large allocation
   // Logs go to stderr so that stdout carries only the command's result.
   spdlog::set_default_logger(spdlog::stderr_color_mt("graspvs"));
   spdlog::set_pattern("[%H:%M:%S] %^%l%$: %v");

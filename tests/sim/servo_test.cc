@@ -52,6 +52,36 @@ TEST(Servo, PbvsConvergesFromRandomStarts) {
   }
 }
 
+// A biased controller stops short of the target; run both ways round, the bias cancels and
+// the loop converges; PBVS, antisymmetrized, keeps its angular part exactly.
+TEST(Servo, AntisymmetrizedCancelsABias) {
+  const PlanarScene scene = Scene();
+  Twist bias;
+  bias << 0.004, -0.003, 0.002, 0.01, -0.01, 0.005;
+  const VsController pbvs = PbvsController();
+  const VsController biased = [&](const cv::Mat& d, const cv::Mat& c, const Eigen::Isometry3d& dHc) {
+    return Twist(pbvs(d, c, dHc) + bias);
+  };
+  Pose6 start = kDesired;
+  start[0] += 0.03, start[1] -= 0.02, start[5] += 2;
+  ServoOptions servo;
+  servo.stop_l1 = 0.01;
+  servo.max_iterations = 600;
+  const ServoResult off = RunServo(scene, CameraIntrinsics{}, kDesired, start, biased, RobotOptions{}, servo,
+                                   NoPhoto(), 0);
+  EXPECT_GT(PositionMm(off.final_error), 3.0);  // settles where pbvs = -bias: about 4-5 mm away
+  const ServoResult on = RunServo(scene, CameraIntrinsics{}, kDesired, start, Antisymmetrized(biased),
+                                  RobotOptions{}, servo, NoPhoto(), 0);
+  ASSERT_TRUE(on.converged) << on.stop_reason;
+  EXPECT_LT(PositionMm(on.final_error), 0.5);
+  EXPECT_LT(AngleDeg(on.final_error), 0.05);
+
+  const Eigen::Isometry3d dHc = PoseToMatrix(kDesired).inverse() * PoseToMatrix(start);
+  const Twist a = Antisymmetrized(pbvs)(cv::Mat(), cv::Mat(), dHc), p = pbvs(cv::Mat(), cv::Mat(), dHc);
+  for (int i = 3; i < 6; ++i) EXPECT_NEAR(a[i], p[i], 1e-12);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(a[i], p[i], 0.05 * p.head<3>().norm());  // first order
+}
+
 TEST(Servo, SaturationLatencyAndNoise) {
   const PlanarScene scene = Scene();
   Pose6 start = kDesired;

@@ -64,6 +64,8 @@ TEST(Config, ErrorsNameFileLineAndKey) {
   EXPECT_EQ(ErrorOf("data:\n  test_fraction: 0.5\n"),
             "c.yaml:2: data.train_fraction + data.val_fraction + data.test_fraction must sum to 1");
   EXPECT_EQ(ErrorOf("eval:\n  overlays: -1\n"), "c.yaml:2: eval.overlays must be >= 0");
+  EXPECT_EQ(ErrorOf("train:\n  loss: relative\n"),
+            "c.yaml:2: train.loss must be mse for the grasp CNN (relative is for VS models)");
   EXPECT_NE(ErrorOf("train: {epochs: 3\n").find("c.yaml:"), std::string::npos);  // bad YAML
   EXPECT_EQ(ErrorOf("", {"train.epoch=3"}), "--set train.epoch=3: unknown key 'train.epoch'");
   EXPECT_EQ(ErrorOf("", {"train.epochs=0"}), "--set train.epochs=0: train.epochs must be >= 1");

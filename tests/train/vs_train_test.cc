@@ -16,6 +16,8 @@
 #include "graspvs/serve/vs_predictor.h"
 #include "graspvs/train/config.h"
 #include "graspvs/train/vs_config.h"
+#include "graspvs/train/vs_loss.h"
+#include <torch/torch.h>
 #include "test_util.h"
 
 namespace fs = std::filesystem;
@@ -88,6 +90,14 @@ TEST_F(VsTrain, TrainsResumesAndEvaluates) {
   EXPECT_GT(r["zero_velocity_mse"].get<double>(), 0);
   EXPECT_GT(r["fps"].get<double>(), 0);
   EXPECT_TRUE(fs::exists(t / "eval/vs_scatter.png"));
+  int64_t band_pairs = 0;
+  double band_sq = 0;
+  for (const auto& b : r["by_label_norm"]) {
+    band_pairs += b["pairs"].get<int64_t>();
+    band_sq += b["mse"].get<double>() * b["pairs"].get<int64_t>();
+  }
+  EXPECT_EQ(band_pairs, 5);
+  EXPECT_NEAR(band_sq / 5, r["mse"].get<double>(), 1e-9);  // the bands partition the test pairs
   EXPECT_TRUE(fs::exists(t / "eval/vs_eval.json"));
 
   // The checkpoint as a predictor: SI units, the same numbers on the fast and the plain path.
@@ -97,6 +107,69 @@ TEST_F(VsTrain, TrainsResumesAndEvaluates) {
   const cv::Mat d = cv::imread(ds.scenes[0].ImagePath(12)), c = cv::imread(ds.scenes[0].ImagePath(0));
   const auto a = fast.Predict(d, c), b = plain.Predict(d, c);
   for (int i = 0; i < 6; ++i) EXPECT_NEAR(a[i], b[i], 1e-4 + 1e-3 * std::abs(b[i]));
+}
+
+TEST(VsLoss, MseAndRelativeByHand) {
+  // Two pairs: a large displacement missed by 1 and a small one missed by 1.
+  const torch::Tensor label = torch::tensor({8.0f, 0.f, 0.f, 0.f, 0.f, 0.f, 0.f, 0.4f, 0.f, 0.f, 0.f, 0.3f}).view({2, 6});
+  const torch::Tensor pred = label + torch::tensor({1.0f, 0.f, 0.f, 0.f, 0.f, 0.f, 0.f, 0.f, 0.f, 0.f, 0.f, 1.0f}).view({2, 6});
+  EXPECT_NEAR(VsLoss(pred, label, "mse", 0.3).item<double>(), 2.0 / 12, 1e-6);
+  // relative: (1 / (64 + 0.09) + 1 / (0.16 + 0.09 + 0.09)) / 2: the small pair's miss dominates.
+  EXPECT_NEAR(VsLoss(pred, label, "relative", 0.3).item<double>(), (1 / 64.09 + 1 / 0.34) / 2, 1e-5);
+  EXPECT_THROW(VsLoss(pred, label, "huber", 0.3), OptionError);
+}
+
+TEST_F(VsTrain, ScoreBandsByLabelSize) {
+  const VsDataset ds = LoadVsDataset(*dir_ / "vs");
+  const std::vector<VsPair> pairs = BuildPairs(ds, 1);
+  const VsViewCache cache(ds, 160, 128);
+  const std::array<double, 2> scale{100, 57.29577951308232};
+  // A forward that answers each pair's label times `gain`.
+  auto score = [&](double gain) {
+    int64_t next = 0;
+    const VsForward forward = [&](const VsBatch& b) {
+      std::vector<std::array<double, 6>> out;
+      for (int i = 0; i < b.size; ++i) {
+        auto l = PairLabel(ds, pairs[next++]);
+        for (double& x : l) x *= gain;
+        out.push_back(l);
+      }
+      return out;
+    };
+    return ScoreVsPairs(forward, ds, cache, pairs, scale, 0, 16);
+  };
+  const VsScore right = score(1), wrong = score(-1);
+  int64_t n = 0;
+  for (int b = 0; b < 3; ++b) {
+    n += right.bands[b].n;
+    EXPECT_EQ(right.bands[b].right_way, right.bands[b].n);
+    EXPECT_NEAR(right.bands[b].cosine, right.bands[b].n, 1e-9);
+    EXPECT_EQ(wrong.bands[b].right_way, 0);
+    EXPECT_NEAR(wrong.bands[b].cosine, -wrong.bands[b].n, 1e-9);
+    // Answering -label misses by 2 label: 4 times the zero-velocity error.
+    EXPECT_NEAR(wrong.bands[b].sq_err, 4 * wrong.bands[b].sq_label, 1e-6 * (1 + wrong.bands[b].sq_label));
+  }
+  EXPECT_EQ(n, static_cast<int64_t>(pairs.size()));
+  EXPECT_GT(right.bands[2].n, 0);  // the High pairs (80 mm SD) are above 3
+  EXPECT_NEAR(right.mse(), 0, 1e-12);
+}
+
+TEST_F(VsTrain, RelativeLossTrains) {
+  test::TempDir t;
+  TrainVs(Config::Load("", Tiny("train.loss=relative")), t / "rel");
+  const std::vector<double> rel = Losses(t / "rel");
+  ASSERT_EQ(rel.size(), 10u);
+  // Each pair's term is |pred - label|^2 / (|label|^2 + floor^2): an untrained network's
+  // near-zero outputs give terms near 1; no pair weighs more than 1 / floor^2 per unit error.
+  for (double l : rel) {
+    EXPECT_TRUE(std::isfinite(l));
+    EXPECT_GT(l, 0.1);
+    EXPECT_LT(l, 20.0);
+  }
+  TrainVs(Config::Load("", Tiny()), t / "mse");
+  const std::vector<double> mse = Losses(t / "mse");
+  ASSERT_EQ(mse.size(), rel.size());
+  EXPECT_NE(rel[0], mse[0]);  // the same first batch and weights, another loss
 }
 
 TEST_F(VsTrain, MeaningfulErrors) {
@@ -112,6 +185,9 @@ TEST_F(VsTrain, MeaningfulErrors) {
   };
   EXPECT_NE(message(Tiny("data.split=iw")).find("data.split must be pairs or scenes"), std::string::npos);
   EXPECT_NE(message(Tiny("model.width=40")).find("model.width must be >="), std::string::npos);
+  EXPECT_NE(message(Tiny("train.loss=huber")).find("train.loss must be mse or relative, got 'huber'"),
+            std::string::npos);
+  EXPECT_NE(message(Tiny("train.loss_floor=0")).find("train.loss_floor must be > 0"), std::string::npos);
   EXPECT_NE(message(Tiny("data.root=" + (t / "none"))).find("none: not a folder"), std::string::npos);
   // A grasp checkpoint is not a VS predictor.
   EXPECT_THROW(VsPredictor::FromCheckpoint(t / "nothing"), Error);

@@ -38,7 +38,17 @@ nlohmann::json VsScore::ToJson() const {
                            {"zero_velocity_mse", zero_units[a]}};
     zero += zero_units[a] / 6;
   }
-  return {{"pairs", n}, {"mse", mse()}, {"mse_sum", mse_sum()}, {"zero_velocity_mse", zero}, {"per_component", per}};
+  nlohmann::json bands_json = nlohmann::json::array();
+  const char* names[3] = {"below 1", "1 to 3", "above 3"};
+  for (int b = 0; b < 3; ++b) {
+    const Band& d = bands[b];
+    const double pairs = std::max<int64_t>(d.n, 1);
+    bands_json.push_back({{"label_norm", names[b]}, {"pairs", d.n}, {"mse", d.sq_err / (6 * pairs)},
+                          {"zero_velocity_mse", d.sq_label / (6 * pairs)}, {"mean_cosine", d.cosine / pairs},
+                          {"right_way", d.right_way / pairs}});
+  }
+  return {{"pairs", n}, {"mse", mse()}, {"mse_sum", mse_sum()}, {"zero_velocity_mse", zero}, {"per_component", per},
+          {"by_label_norm", bands_json}};
 }
 
 VsScore ScoreVsPairs(const VsForward& forward, const VsDataset& ds, const VsViewCache& cache,
@@ -58,13 +68,21 @@ VsScore ScoreVsPairs(const VsForward& forward, const VsDataset& ds, const VsView
     for (int i = 0; i < b.size; ++i) {
       const auto label = PairLabel(ds, pairs[order[begin + i]]);
       if (samples && (begin + i) % every == 0) samples->emplace_back(label, v[i]);
+      double sq_err = 0, sq_label = 0, sq_pred = 0, dot = 0;
       for (int a = 0; a < 6; ++a) {
         if (!std::isfinite(v[i][a])) throw Error("the model predicted a non-finite velocity");
         const double k = scale[a < 3 ? 0 : 1], e = v[i][a] - label[a];
         s.mse_si[a] += e * e;
         s.mse_units[a] += e * e * k * k;
         s.zero_units[a] += label[a] * label[a] * k * k;
+        sq_err += e * e * k * k, sq_label += label[a] * label[a] * k * k;
+        sq_pred += v[i][a] * v[i][a] * k * k, dot += v[i][a] * label[a] * k * k;
       }
+      const double norm = std::sqrt(sq_label);
+      VsScore::Band& band = s.bands[norm < VsScore::kBandEdges[0] ? 0 : norm < VsScore::kBandEdges[1] ? 1 : 2];
+      const double cosine = sq_pred > 0 && sq_label > 0 ? dot / std::sqrt(sq_pred * sq_label) : 0;
+      ++band.n, band.sq_err += sq_err, band.sq_label += sq_label, band.cosine += cosine;
+      band.right_way += cosine > 0;
     }
   }
   s.n = m;

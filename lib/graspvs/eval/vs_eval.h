@@ -20,6 +20,17 @@ struct VsScore {
   std::array<double, 6> mse_si{};     // (m/s)^2, (rad/s)^2
   std::array<double, 6> mse_units{};  // in the network's units (model.*_scale: cm/s, deg/s)
   std::array<double, 6> zero_units{};  // MSE of always predicting 0 (the label's mean square)
+  // Pairs grouped by the size of their label (|label| over the six outputs, network units:
+  // below 1, 1 to 3, above 3). What a closed loop needs is the direction near zero, which the
+  // overall MSE, dominated by the large displacements, does not show.
+  struct Band {
+    int64_t n = 0;
+    double sq_err = 0, sq_label = 0;  // summed over pairs and outputs, network units
+    double cosine = 0;                // summed cosine between prediction and label
+    int64_t right_way = 0;            // pairs whose prediction has a positive cosine
+  };
+  static constexpr double kBandEdges[2] = {1, 3};
+  std::array<Band, 3> bands{};
   double mse() const;                 // mean over the 6 components, network units (the loss)
   double mse_sum() const;             // summed over the 6 components, network units
   nlohmann::json ToJson() const;

@@ -3,6 +3,9 @@
 #include <ATen/Context.h>
 #include <ATen/Parallel.h>
 
+#include <malloc.h>
+
+#include <cstdlib>
 #include <fstream>
 #include <opencv2/core.hpp>
 
@@ -17,6 +20,12 @@ void InitThreads(int n) {
   at::globalContext().setFlushDenormal(true);
   at::set_num_threads(n);
   cv::setNumThreads(1);
+}
+
+void KeepFreedMemory() {
+  constexpr int kGiB = 1 << 30;
+  if (!std::getenv("MALLOC_MMAP_THRESHOLD_")) mallopt(M_MMAP_THRESHOLD, kGiB);
+  if (!std::getenv("MALLOC_TRIM_THRESHOLD_")) mallopt(M_TRIM_THRESHOLD, kGiB);
 }
 
 int TorchThreads() { return at::get_num_threads(); }

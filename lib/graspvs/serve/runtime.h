@@ -10,6 +10,14 @@ namespace graspvs {
 // single-threaded (its work runs on graspvs' own loader threads, beside LibTorch's).
 void InitThreads(int n);
 int TorchThreads();
+
+// glibc's allocator: keep freed memory for reuse instead of handing it back to the kernel.
+// By default every block above a (dynamic, at most 32 MB) threshold is mmap'ed and unmapped on
+// free, so each training step's activations are page-faulted and zero-filled afresh: measured
+// here, 80 VS training steps took 56 s (42 s of it in the kernel) against 16 s with this. Call
+// first thing in main; a MALLOC_MMAP_THRESHOLD_ / MALLOC_TRIM_THRESHOLD_ in the environment
+// wins. Costs resident memory up to the peak, which the process would touch again anyway.
+void KeepFreedMemory();
 std::string CpuName();  // /proc/cpuinfo "model name"
 
 }  // namespace graspvs

@@ -38,6 +38,12 @@ VsController PbvsController() {
   return [](const cv::Mat&, const cv::Mat&, const Eigen::Isometry3d& dHc) { return VelocityLabel(dHc); };
 }
 
+VsController Antisymmetrized(VsController f) {
+  return [f = std::move(f)](const cv::Mat& desired, const cv::Mat& current, const Eigen::Isometry3d& dHc) {
+    return Twist(0.5 * (f(desired, current, dHc) - f(current, desired, dHc.inverse())));
+  };
+}
+
 std::array<double, 6> PoseError(const Pose6& pose, const Pose6& desired) {
   std::array<double, 6> e{};
   for (int a = 0; a < 3; ++a) e[a] = 1000 * (pose[a] - desired[a]);

@@ -49,6 +49,12 @@ using VsController = std::function<Twist(const cv::Mat& desired, const cv::Mat& 
 // ViSP's PBVS law on the true relative pose: v = [-R^T t, -theta u] of cdMc.
 VsController PbvsController();
 
+// (f(desired, current) - f(current, desired)) / 2: with the two views swapped, the label is
+// the same motion backwards (exactly -omega; -R v for the linear part, -v to first order), so
+// the difference keeps what the network knows and cancels what it answers for any pair alike:
+// its output for two identical views is exactly zero. Costs a second network run.
+VsController Antisymmetrized(VsController f);
+
 struct ServoStep {
   double t = 0;              // simulated seconds
   Pose6 pose{};              // camera pose before the command

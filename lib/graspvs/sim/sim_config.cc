@@ -34,6 +34,7 @@ SimConfig ReadSimConfig(const Config& c) {
 
   s.controller = c.Get<std::string>("servo.controller");
   if (s.controller != "cnn" && s.controller != "pbvs") throw c.Invalid("servo.controller", "must be cnn or pbvs");
+  s.antisymmetric = c.Get<bool>("servo.antisymmetric");
   s.servo.lambda_linear = c.Get<double>("servo.lambda_linear");
   s.servo.lambda_angular = c.Get<double>("servo.lambda_angular");
   s.servo.stop_l1 = c.Get<double>("servo.stop_l1");

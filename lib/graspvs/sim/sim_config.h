@@ -14,6 +14,7 @@ struct SimConfig {
   RobotOptions robot;
   ServoOptions servo;
   std::string controller = "cnn";
+  bool antisymmetric = false;  // cnn: run the network both ways round (sim/servo.h, Antisymmetrized)
   SceneKind scene_kind = SceneKind::kSingle;
   std::string scene_path;
   Pose6 desired{}, start{};

@@ -42,6 +42,8 @@ train:
   loader_workers: 1         # threads cutting crops ahead of the optimiser
   log_every: 10             # steps between metrics.jsonl lines and progress updates
   checkpoint_every: 0       # steps between checkpoints/last.pt besides each epoch end (0: off)
+  loss: mse                 # VS models: mse (the paper) | relative: each pair's squared error
+  loss_floor: 0.3           # over |label|^2 + loss_floor^2 (labels in cm/s, deg/s)
 # The VS dataset generator (graspvs vs-dataset make): real photos laid on the table (z = 0)
 # and seen by a simulated eye-in-hand camera. `kind:path`, kind single | multiple | book | glossy.
 scenes:
@@ -101,6 +103,7 @@ robot:
   latency_steps: 0          # commands take effect this many periods later
 servo:
   controller: cnn           # cnn (a VS checkpoint) | pbvs (the true pose, ViSP's cdMc law)
+  antisymmetric: false      # cnn: answer (f(desired, current) - f(current, desired)) / 2
   lambda_linear: 1.0        # gains on the predicted velocity
   lambda_angular: 1.0
   stop_l1: 0.05             # stop below this L1 norm of lambda * v (cm/s + deg/s), the paper's 0.05...

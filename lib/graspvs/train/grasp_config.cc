@@ -86,6 +86,8 @@ GraspTrainConfig ReadGraspConfig(const Config& c) {
   g.optim = ReadOptimOptions(c);
 
   g.train = ReadTrainOptions(c);
+  if (c.Get<std::string>("train.loss") != "mse")
+    throw c.Invalid("train.loss", "must be mse for the grasp CNN (relative is for VS models)");
 
   g.eval.rule.max_angle_deg = c.Get<double>("eval.max_angle_deg");
   g.eval.rule.min_jaccard = c.Get<double>("eval.min_jaccard");

@@ -96,6 +96,10 @@ VsTrainConfig ReadVsTrainConfig(const Config& c) {
 
   v.optim = ReadOptimOptions(c);
   v.train = ReadTrainOptions(c);
+  v.loss = c.Get<std::string>("train.loss");
+  if (v.loss != "mse" && v.loss != "relative") throw c.Invalid("train.loss", "must be mse or relative, got '" + v.loss + "'");
+  v.loss_floor = c.Get<double>("train.loss_floor");
+  if (!(v.loss_floor > 0)) throw c.Invalid("train.loss_floor", "must be > 0");
 
   v.latency_runs = c.Get<int>("eval.latency_runs");
   if (v.latency_runs < 1) throw c.Invalid("eval.latency_runs", "must be >= 1");

@@ -34,6 +34,10 @@ struct VsTrainConfig {
   std::array<double, 2> scale{100, 57.29577951308232};  // network output per m/s, per rad/s
   OptimOptions optim;
   TrainOptions train;
+  // mse: the paper's loss. relative: sum over a pair's 6 outputs of (pred - label)^2, divided by
+  // |label|^2 + loss_floor^2 (output units), so small displacements weigh as much as large ones.
+  std::string loss = "mse";
+  double loss_floor = 0.3;
   int latency_runs = 50;
   int64_t eval_max_pairs = 0, val_max_pairs = 2000;
 };

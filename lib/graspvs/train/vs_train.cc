@@ -15,6 +15,7 @@
 #include "graspvs/serve/vs_predictor_impl.h"
 #include "graspvs/train/run.h"
 #include "graspvs/train/vs_config.h"
+#include "graspvs/train/vs_loss.h"
 
 namespace graspvs {
 
@@ -50,7 +51,7 @@ class VsTask : public TrainTask {
     const torch::Tensor d = VsInputTensor(batch_.desired.data(), batch_.size, batch_.width, batch_.height);
     const torch::Tensor c = VsInputTensor(batch_.current.data(), batch_.size, batch_.width, batch_.height);
     const torch::Tensor y = torch::from_blob(batch_.targets.data(), {batch_.size, 6});
-    *loss = torch::mse_loss(model_->forward(d, c), y);
+    *loss = VsLoss(model_->forward(d, c), y, cfg_.loss, cfg_.loss_floor);
     *batch_size = batch_.size;
     return true;
   }

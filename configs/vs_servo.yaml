@@ -1,0 +1,73 @@
+# VS Model 1 trained for the closed loop (graspvs servo / grasp-bench), on a CPU (2 cores).
+# Differs from configs/vs_quick.yaml in what the loop needs, not in the network:
+#  - pose sets sized to the servo basin (start poses up to ~100 mm / 5 deg away, the paper's
+#    grasp-bench SD 50 mm / 2 deg) with a Low set of a few mm, so that pairs near zero
+#    displacement, where the loop spends its last iterations, are a third of the data;
+#  - the relative loss (train.loss): each pair's error weighs against its own label, so the
+#    network is as right in direction at 3 mm as at 80 mm (MSE lets the large pairs dominate);
+#  - 32 scenes, none showing an object of the grasp benchmark's 14 targets nor Table 8's.
+#   build/graspvs vs-dataset make --config configs/vs_servo.yaml    # -> datasets/vs-servo
+#   build/graspvs train --config configs/vs_servo.yaml              # -> runs/vs_servo
+seed: 0
+data:
+  root: datasets/vs-servo
+  split: pairs
+  train_fraction: 0.92
+  val_fraction: 0.05
+  test_fraction: 0.03
+scenes:
+  textures:                 # Cornell objects 14-22 (z.txt): not among grasp-bench's 0-13
+    - single:datasets/cornell-sample/pcd0153r.png
+    - single:datasets/cornell-sample/pcd0155r.png
+    - single:datasets/cornell-sample/pcd0157r.png
+    - single:datasets/cornell-sample/pcd0159r.png
+    - single:datasets/cornell-sample/pcd0161r.png
+    - single:datasets/cornell-sample/pcd0163r.png
+    - single:datasets/cornell-sample/pcd0165r.png
+    - single:datasets/cornell-sample/pcd0167r.png
+    - single:datasets/cornell-sample/pcd0169r.png
+    - single:datasets/cornell-sample/pcd0171r.png
+    - single:datasets/cornell-sample/pcd0173r.png
+    - single:datasets/cornell-sample/pcd0175r.png
+    - single:datasets/cornell-sample/pcd0177r.png
+    - single:datasets/cornell-sample/pcd0179r.png
+    - single:datasets/cornell-sample/pcd0181r.png
+    - single:datasets/cornell-sample/pcd0183r.png
+    - multiple:/usr/share/doc/opencv-doc/examples/data/fruits.jpg
+    - multiple:/usr/share/doc/opencv-doc/examples/data/stuff.jpg
+    - multiple:/usr/share/doc/opencv-doc/examples/data/smarties.png
+    - multiple:/usr/share/doc/opencv-doc/examples/data/rubberwhale1.png
+    - multiple:/usr/share/doc/opencv-doc/examples/data/cards.png
+    - multiple:/usr/share/doc/opencv-doc/examples/data/box_in_scene.png
+    - multiple:/usr/share/doc/opencv-doc/examples/data/aloeL.jpg
+    - multiple:/usr/share/doc/opencv-doc/examples/data/blox.jpg
+    - multiple:/usr/share/doc/opencv-doc/examples/data/building.jpg
+    - multiple:/usr/share/doc/opencv-doc/examples/data/baboon.jpg
+    - book:/usr/share/doc/opencv-doc/examples/data/graf1.png
+    - book:/usr/share/doc/opencv-doc/examples/data/home.jpg
+    - book:/usr/share/doc/opencv-doc/examples/data/sudoku.png
+    - book:/usr/share/doc/opencv-doc/examples/data/leuvenA.jpg
+    - book:/usr/share/doc/opencv-doc/examples/data/butterfly.jpg
+    - glossy:/usr/share/doc/opencv-doc/examples/data/starry_night.jpg
+poses:
+  high: 480                 # 15 per scene and set: 660 pairs per scene
+  mid: 480
+  low: 480
+  high_sd: "0.050 0.050 0.040 3 3 3"
+  mid_sd: "0.015 0.015 0.012 1 1 1"
+  low_sd: "0.004 0.004 0.003 0.3 0.3 0.3"
+model:
+  name: vs1
+  width: 320
+  height: 180
+optim:
+  name: adam
+  lr: 0.001
+train:
+  epochs: 3
+  batch_size: 32
+  log_every: 20
+  loss: relative
+  loss_floor: 0.3
+eval:
+  val_max_pairs: 1000
