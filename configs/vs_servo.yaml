@@ -1,7 +1,6 @@
 # VS Model 1 trained for the closed loop (graspvs servo / grasp-bench), on a CPU (2 cores).
 # Differs from configs/vs_quick.yaml in what the loop needs, not in the network:
-#  - pose sets sized to the servo basin (start poses up to ~100 mm / 5 deg away, the paper's
-#    grasp-bench SD 50 mm / 2 deg) with a Low set of a few mm, so that pairs near zero
+#  - a Low pose set of a few mm (the paper's: 10 mm, 1 deg), so that pairs near zero
 #    displacement, where the loop spends its last iterations, are a third of the data;
 #  - the relative loss (train.loss): each pair's error weighs against its own label, so the
 #    network is as right in direction at 3 mm as at 80 mm (MSE lets the large pairs dominate);
@@ -50,11 +49,11 @@ scenes:
     - book:/usr/share/doc/opencv-doc/examples/data/butterfly.jpg
     - glossy:/usr/share/doc/opencv-doc/examples/data/starry_night.jpg
 poses:
-  high: 480                 # 15 per scene and set: 660 pairs per scene
-  mid: 480
-  low: 480
-  high_sd: "0.050 0.050 0.040 3 3 3"
-  mid_sd: "0.015 0.015 0.012 1 1 1"
+  high: 960                 # 30 per scene and set: 2,670 pairs per scene, 85,440 in all
+  mid: 960
+  low: 960
+  high_sd: "0.080 0.080 0.060 5 5 5"
+  mid_sd: "0.020 0.020 0.015 1.5 1.5 1.5"
   low_sd: "0.004 0.004 0.003 0.3 0.3 0.3"
 model:
   name: vs1
@@ -64,7 +63,7 @@ optim:
   name: adam
   lr: 0.001
 train:
-  epochs: 3
+  epochs: 5
   batch_size: 32
   log_every: 20
   loss: relative

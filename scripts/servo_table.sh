@@ -2,6 +2,7 @@
 # The paper's closed-loop experiments for PBVS and each given VS run: Table 8's set-up, the
 # dynamic-grasp start and the moving target; final errors, iterations, loop rate.
 #   scripts/servo_table.sh [RUN ...]     (default: runs/vs_quick)
+# A RUN written RUN:anti runs that model with servo.antisymmetric (docs/sim.md), named <run>-anti.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bin=build/graspvs
@@ -11,15 +12,18 @@ mkdir -p runs/servo
 for exp in table8 dynamic moving; do
   $bin -q --threads 2 servo --config configs/servo_$exp.yaml --controller pbvs --out runs/servo/$exp-pbvs --json \
     > runs/servo/$exp-pbvs.json
-  for run in "${runs[@]}"; do
+  for spec in "${runs[@]}"; do
+    run=${spec%:anti}
     name=$(basename "$run")
-    $bin -q --threads 2 servo --config configs/servo_$exp.yaml --vs-checkpoint "$run" --out runs/servo/$exp-$name \
-      --json > runs/servo/$exp-$name.json
+    extra=()
+    if [ "$spec" != "$run" ]; then name=$name-anti; extra=(--set servo.antisymmetric=true); fi
+    $bin -q --threads 2 servo --config configs/servo_$exp.yaml --vs-checkpoint "$run" "${extra[@]}" \
+      --out runs/servo/$exp-$name --json > runs/servo/$exp-$name.json
   done
 done
 /usr/bin/python3 - "${runs[@]}" <<'PY'
 import json, os, sys
-names = ["pbvs"] + [os.path.basename(r) for r in sys.argv[1:]]
+names = ["pbvs"] + [os.path.basename(r[:-5]) + "-anti" if r.endswith(":anti") else os.path.basename(r) for r in sys.argv[1:]]
 print(f"{'experiment':9} {'controller':14} {'stop':15} {'iter':>5} {'x mm':>8} {'y mm':>8} {'z mm':>8} {'a deg':>7} {'b deg':>7} {'g deg':>7} {'Hz':>6}")
 for exp in ["table8", "dynamic", "moving"]:
     for n in names:

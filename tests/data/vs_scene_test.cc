@@ -119,6 +119,25 @@ TEST(VsScene, PhotometricVariationIsSeededAndBounded) {
   EXPECT_NEAR(cv::mean(diff)[0], 4 * std::sqrt(2 / M_PI), 0.3);
 }
 
+// The servo loop's stream: one lighting per episode, fresh sensor noise per frame.
+TEST(VsScene, VideoStreamKeepsTheLightAndRenewsTheNoise) {
+  test::TempDir tmp;
+  const PlanarScene s = MakePlanarScene(DotTexture(tmp, 320, 240), SceneKind::kMultiple, 1.0, kReference, 96);
+  const CameraIntrinsics k;
+  PhotometricOptions photo;
+  photo.shadow_probability = 1;  // a shadow in every capture
+  cv::Mat diff;
+  cv::absdiff(RenderView(s, k, kReference, photo, 11, 1), RenderView(s, k, kReference, photo, 11, 2), diff);
+  // Two independent N(0, 2) draws differ by 2 * 2 / sqrt(pi) = 2.26 grey levels on average.
+  EXPECT_NEAR(cv::mean(diff)[0], 2 * photo.noise_sd / std::sqrt(M_PI), 0.4);
+  PhotometricOptions quiet = photo;
+  quiet.noise_sd = 0;
+  EXPECT_EQ(cv::norm(RenderView(s, k, kReference, quiet, 11, 1), RenderView(s, k, kReference, quiet, 11, 2),
+                     cv::NORM_INF), 0);  // the light holds
+  EXPECT_GT(cv::norm(RenderView(s, k, kReference, quiet, 11, 1), RenderView(s, k, kReference, quiet, 12, 1),
+                     cv::NORM_L1), 0);   // another episode, another light
+}
+
 TEST(VsScene, GlossyHighlightMovesWithTheCamera) {
   test::TempDir tmp;
   const PlanarScene s = MakePlanarScene(DotTexture(tmp, 320, 240), SceneKind::kGlossy, 1.0, kReference, 96);

@@ -82,6 +82,29 @@ TEST(Servo, AntisymmetrizedCancelsABias) {
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(a[i], p[i], 0.05 * p.head<3>().norm());  // first order
 }
 
+// The image error: zero at the desired pose, f t / Z for a sideways translation, and far smaller
+// for the orbit about the viewed point that a plane cannot tell from a translation.
+TEST(Servo, ImageErrorPx) {
+  const PlanarScene scene = Scene();
+  const CameraIntrinsics k;
+  EXPECT_NEAR(ImageErrorPx(scene, k, kDesired, kDesired), 0, 1e-9);
+  const Eigen::Isometry3d oHd = PoseToMatrix(kDesired);
+  const double depth = kDesired[2] / std::abs(oHd.linear()(2, 2));  // along the optical axis to z = 0
+  const double theta = M_PI / 180, side = depth * std::tan(theta);  // 1 deg
+  Eigen::Isometry3d shift = Eigen::Isometry3d::Identity();
+  shift.translation() = Eigen::Vector3d(side, 0, 0);
+  const double translated = ImageErrorPx(scene, k, MatrixToPose(oHd * shift), kDesired);
+  EXPECT_NEAR(translated, k.fx * side / depth, 0.15 * k.fx * side / depth);  // ~8 px
+  // Orbit: rotate about the camera's y axis around the point `depth` ahead.
+  Eigen::Isometry3d orbit = Eigen::Isometry3d::Identity();
+  orbit.translate(Eigen::Vector3d(0, 0, depth));
+  orbit.rotate(Eigen::AngleAxisd(-theta, Eigen::Vector3d::UnitY()));
+  orbit.translate(Eigen::Vector3d(0, 0, -depth));
+  const Pose6 orbited = MatrixToPose(oHd * orbit);
+  EXPECT_GT(PositionMm(PoseError(orbited, kDesired)), 0.9 * 1000 * side);  // as far in position...
+  EXPECT_LT(ImageErrorPx(scene, k, orbited, kDesired), translated / 3);     // ...and far less in the image
+}
+
 TEST(Servo, SaturationLatencyAndNoise) {
   const PlanarScene scene = Scene();
   Pose6 start = kDesired;

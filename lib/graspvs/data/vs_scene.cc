@@ -167,8 +167,11 @@ cv::Mat RenderGeometry(const PlanarScene& s, const CameraIntrinsics& k, const Po
   return out;
 }
 
-cv::Mat RenderView(const PlanarScene& s, const CameraIntrinsics& k, const Pose6& pose,
-                   const PhotometricOptions& photo, uint64_t seed) {
+namespace {
+
+// noise_seed null: the noise continues the lighting's random stream (one seed per capture).
+cv::Mat Render(const PlanarScene& s, const CameraIntrinsics& k, const Pose6& pose, const PhotometricOptions& photo,
+               uint64_t seed, const uint64_t* noise_seed) {
   cv::Mat img = RenderGeometry(s, k, pose);
   Rng rng(seed);
   // One pass over the pixels (the servo loop renders every frame): every effect is
@@ -212,13 +215,15 @@ cv::Mat RenderView(const PlanarScene& s, const CameraIntrinsics& k, const Pose6&
     }
   }
   // Sensor noise: N(0, sd) drawn from a seeded table of normals by a per-pixel xorshift.
+  Rng own_noise(noise_seed ? *noise_seed : 0);
+  Rng& noise = noise_seed ? own_noise : rng;
   constexpr int kTable = 4096;
   std::vector<float> normals;
   if (photo.noise_sd > 0) {
     normals.resize(kTable);
-    for (float& n : normals) n = static_cast<float>(photo.noise_sd * rng.Normal());
+    for (float& n : normals) n = static_cast<float>(photo.noise_sd * noise.Normal());
   }
-  uint64_t state = rng.Next() | 1;
+  uint64_t state = noise.Next() | 1;
   const bool identity = !shadow && g0 == 1.f && offset == 0.f && spec_x.empty() && normals.empty();
   if (identity) return img;
   for (int y = 0; y < k.height; ++y) {
@@ -242,6 +247,18 @@ cv::Mat RenderView(const PlanarScene& s, const CameraIntrinsics& k, const Pose6&
     }
   }
   return img;
+}
+
+}  // namespace
+
+cv::Mat RenderView(const PlanarScene& s, const CameraIntrinsics& k, const Pose6& pose,
+                   const PhotometricOptions& photo, uint64_t seed) {
+  return Render(s, k, pose, photo, seed, nullptr);
+}
+
+cv::Mat RenderView(const PlanarScene& s, const CameraIntrinsics& k, const Pose6& pose,
+                   const PhotometricOptions& photo, uint64_t lighting_seed, uint64_t noise_seed) {
+  return Render(s, k, pose, photo, lighting_seed, &noise_seed);
 }
 
 }  // namespace graspvs

@@ -80,5 +80,9 @@ cv::Mat RenderGeometry(const PlanarScene& scene, const CameraIntrinsics& k, cons
 // The capture: geometry plus brightness, shadow, glossy highlight and noise drawn from `seed`.
 cv::Mat RenderView(const PlanarScene& scene, const CameraIntrinsics& k, const Pose6& pose,
                    const PhotometricOptions& photo, uint64_t seed);
+// The same with the lighting (brightness, offset, shadow) drawn from `lighting_seed` and the
+// sensor noise from `noise_seed`: a video stream, whose light holds while its noise does not.
+cv::Mat RenderView(const PlanarScene& scene, const CameraIntrinsics& k, const Pose6& pose,
+                   const PhotometricOptions& photo, uint64_t lighting_seed, uint64_t noise_seed);
 
 }  // namespace graspvs

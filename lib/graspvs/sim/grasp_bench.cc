@@ -87,7 +87,7 @@ nlohmann::json RunGraspBench(const SimConfig& sim, const GraspBenchOptions& o, c
     spdlog::warn("{}: only {} distinct targets (grasp_bench.targets {})", o.root, picks.size(), o.targets);
   fs::create_directories(out_dir);
   std::ofstream csv(out_dir + "/attempts.csv");
-  csv << "target,attempt,converged,stop_reason,iterations,x_mm,y_mm,z_mm,alpha_deg,beta_deg,gamma_deg,best_jaccard,success,failure\n";
+  csv << "target,attempt,converged,stop_reason,iterations,x_mm,y_mm,z_mm,alpha_deg,beta_deg,gamma_deg,image_px,best_jaccard,success,failure\n";
   // The single-view assumption: the grasp's depth is the desired camera's distance to the table.
   const Eigen::Isometry3d oHd = PoseToMatrix(sim.desired);
   const double depth = -oHd.translation().z() / oHd.linear().col(2).z();
@@ -120,7 +120,7 @@ nlohmann::json RunGraspBench(const SimConfig& sim, const GraspBenchOptions& o, c
       grasp_failures += failure == "grasp";
       csv << im.id << ',' << a << ',' << r.converged << ',' << r.stop_reason << ',' << r.iterations;
       for (double v : e) csv << ',' << v;
-      csv << ',' << m.best_jaccard << ',' << success << ',' << failure << '\n';
+      csv << ',' << r.final_image_px << ',' << m.best_jaccard << ',' << success << ',' << failure << '\n';
       if (a == 0) {  // what the robot saw at the end: prediction red, labels blue
         cv::Mat view = r.final_image.clone();
         for (const Corners& c : im.positives) {

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <limits>
 #include <numeric>
 
 #include "graspvs/common/rng.h"
@@ -51,6 +52,21 @@ std::array<double, 6> PoseError(const Pose6& pose, const Pose6& desired) {
   return e;
 }
 
+double ImageErrorPx(const PlanarScene& scene, const CameraIntrinsics& camera, const Pose6& pose, const Pose6& desired) {
+  const cv::Rect2d& b = scene.object_box;
+  const double us[5] = {b.x, b.x + b.width, b.x + b.width, b.x, b.x + b.width / 2};
+  const double vs[5] = {b.y, b.y, b.y + b.height, b.y + b.height, b.y + b.height / 2};
+  double sum = 0;
+  for (int i = 0; i < 5; ++i) {
+    Eigen::Vector2d p, q;
+    const Eigen::Vector3d on_table = scene.TableAt(us[i], vs[i]);
+    if (!Project(camera, pose, on_table, &p) || !Project(camera, desired, on_table, &q))
+      return std::numeric_limits<double>::infinity();  // behind a camera
+    sum += (p - q).norm();
+  }
+  return sum / 5;
+}
+
 ServoResult RunServo(const PlanarScene& scene0, const CameraIntrinsics& camera, const Pose6& desired0,
                      const Pose6& start, const VsController& controller, const RobotOptions& robot,
                      const ServoOptions& servo, const PhotometricOptions& photo, uint64_t seed,
@@ -60,6 +76,7 @@ ServoResult RunServo(const PlanarScene& scene0, const CameraIntrinsics& camera, 
   r.desired_image = RenderView(scene0, camera, desired0, photo.WithoutVariation(), 0);
   Eigen::Isometry3d oHc = PoseToMatrix(start);
   Rng rng(Rng::Derive(seed, 0xC0FFEE));
+  const uint64_t lighting_seed = Rng::Derive(seed, 0x11647);
   std::deque<Twist> pipeline(robot.latency_steps, Twist::Zero());  // commands in flight
   std::deque<double> recent;
   PlanarScene scene = scene0;
@@ -79,8 +96,10 @@ ServoResult RunServo(const PlanarScene& scene0, const CameraIntrinsics& camera, 
     s.pose = MatrixToPose(oHc);
     s.error = PoseError(s.pose, desired);
     s.visible = VisibleObjectFraction(scene, camera, s.pose);
+    s.image_px = ImageErrorPx(scene, camera, s.pose, desired);
     const auto t0 = Clock::now();
-    const cv::Mat current = RenderView(scene, camera, s.pose, photo, Rng::Derive(seed, i));
+    // The episode's light holds; the sensor noise is new each frame.
+    const cv::Mat current = RenderView(scene, camera, s.pose, photo, lighting_seed, Rng::Derive(seed, i));
     const auto t1 = Clock::now();
     if (monitor) monitor(current, i);
     const auto t2 = Clock::now();
@@ -129,6 +148,7 @@ ServoResult RunServo(const PlanarScene& scene0, const CameraIntrinsics& camera, 
   r.sim_seconds = r.iterations * robot.period_s;
   r.final_pose = r.steps.back().pose;
   r.final_error = r.steps.back().error;
+  r.final_image_px = r.steps.back().image_px;
   r.wall_seconds = std::chrono::duration<double>(Clock::now() - wall0).count();
   return r;
 }

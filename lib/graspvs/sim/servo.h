@@ -63,6 +63,7 @@ struct ServoStep {
   double l1 = 0;             // L1 norm of the command in cm/s and deg/s
   std::array<double, 6> error{};  // pose - desired: x, y, z (mm), alpha, beta, gamma (deg, wrapped)
   double visible = 1;        // fraction of the object box in view
+  double image_px = 0;       // ImageErrorPx: how far the view is from the desired one
 };
 
 struct ServoResult {
@@ -73,6 +74,7 @@ struct ServoResult {
   std::vector<ServoStep> steps;
   Pose6 final_pose{};
   std::array<double, 6> final_error{};
+  double final_image_px = 0;
   cv::Mat desired_image, final_image;
   std::vector<cv::Mat> strip;  // |current - desired| at a few iterations, for the report
 };
@@ -85,12 +87,19 @@ using TargetMotion = std::function<Eigen::Vector2d(double t)>;
 using FrameMonitor = std::function<void(const cv::Mat& current, int iteration)>;
 
 // Runs the loop from `start` towards `desired`. The desired image is the scene from `desired`
-// (rendered once, without photometric variation); current frames carry `photo` variation seeded
-// by (seed, iteration).
+// (rendered once, without photometric variation); current frames carry `photo` variation: the
+// lighting (brightness, offset, shadow) is the episode's, drawn from `seed`; the sensor noise is
+// new each frame, drawn from (seed, iteration).
 ServoResult RunServo(const PlanarScene& scene, const CameraIntrinsics& camera, const Pose6& desired,
                      const Pose6& start, const VsController& controller, const RobotOptions& robot,
                      const ServoOptions& servo, const PhotometricOptions& photo, uint64_t seed,
                      const TargetMotion& motion = nullptr, const FrameMonitor& monitor = nullptr);
+
+// The error in the image: the mean distance (px) between where the object box's four corners
+// and centre appear from `pose` and from `desired`. For a plane, a sideways translation and a
+// rotation about the orthogonal axis move the view alike (they differ only in the perspective
+// terms, ~x^2/f), so a loop can reach a small image error with a larger pose error.
+double ImageErrorPx(const PlanarScene& scene, const CameraIntrinsics& camera, const Pose6& pose, const Pose6& desired);
 
 // pose - desired as x, y, z in mm and the three angles in degrees wrapped to (-180, 180].
 std::array<double, 6> PoseError(const Pose6& pose, const Pose6& desired);

@@ -32,6 +32,7 @@ nlohmann::json ServoSummary(const ServoResult& r) {
             {"monitor", r.monitor_ms / std::max(1, r.iterations)}}},
           {"final_error",
            {{"x_mm", e[0]}, {"y_mm", e[1]}, {"z_mm", e[2]}, {"alpha_deg", e[3]}, {"beta_deg", e[4]}, {"gamma_deg", e[5]}}},
+          {"final_image_error_px", r.final_image_px},
           {"final_pose", r.final_pose}};
 }
 
@@ -39,13 +40,13 @@ void WriteServoReport(const ServoResult& r, const Pose6& desired, const std::str
   fs::create_directories(out_dir);
   {
     std::ofstream csv(out_dir + "/trajectory.csv");
-    csv << "t,x,y,z,alpha,beta,gamma,vx,vy,vz,wx,wy,wz,ux,uy,uz,uwx,uwy,uwz,l1,visible\n";
+    csv << "t,x,y,z,alpha,beta,gamma,vx,vy,vz,wx,wy,wz,ux,uy,uz,uwx,uwy,uwz,l1,visible,image_px\n";
     for (const ServoStep& s : r.steps) {
       csv << s.t;
       for (double p : s.pose) csv << ',' << p;
       for (int a = 0; a < 6; ++a) csv << ',' << s.v[a];
       for (int a = 0; a < 6; ++a) csv << ',' << s.u[a];
-      csv << ',' << s.l1 << ',' << s.visible << '\n';
+      csv << ',' << s.l1 << ',' << s.visible << ',' << s.image_px << '\n';
     }
     if (!csv) throw Error(out_dir + "/trajectory.csv: cannot write");
   }
