@@ -63,7 +63,7 @@ optim:
   name: adam
   lr: 0.001
 train:
-  epochs: 5
+  epochs: 10                # the paper's count: 52 min here (2 threads)
   batch_size: 32
   log_every: 20
   loss: relative

@@ -1,33 +1,40 @@
 #!/usr/bin/env bash
 # The paper's 70-attempt dynamic-grasping benchmark (configs/grasp_bench.yaml) for PBVS and each
 # given VS run, with one grasp CNN: successes, grasp and VS failures, final errors, time.
-#   scripts/grasp_bench_table.sh GRASP_RUN [VS_RUN ...]   (e.g. runs/quick/ow runs/vs_servo:anti)
+#   scripts/grasp_bench_table.sh [--config FILE] GRASP_RUN [VS_RUN ...]
+#   (e.g. runs/quick/ow runs/vs_servo:anti; FILE defaults to configs/grasp_bench.yaml, and the
+#   runs go to runs/<FILE's name>/<controller>)
 # A VS_RUN written RUN:anti runs with servo.antisymmetric (docs/sim.md), named <run>-anti.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bin=build/graspvs
-[ $# -ge 1 ] || { echo "usage: scripts/grasp_bench_table.sh GRASP_RUN [VS_RUN ...]" >&2; exit 2; }
+config=configs/grasp_bench.yaml
+if [ "${1:-}" = --config ]; then config=$2; shift 2; fi
+[ $# -ge 1 ] || { echo "usage: scripts/grasp_bench_table.sh [--config FILE] GRASP_RUN [VS_RUN ...]" >&2; exit 2; }
 grasp=$1
 shift
-mkdir -p runs/grasp_bench
+out=runs/$(basename "$config" .yaml)
+mkdir -p "$out"
 names=(pbvs)
-$bin -q --threads 2 grasp-bench --config configs/grasp_bench.yaml --controller pbvs --grasp-checkpoint "$grasp" \
-  --out runs/grasp_bench/pbvs --json > runs/grasp_bench/pbvs.json
+$bin -q --threads 2 grasp-bench --config "$config" --controller pbvs --grasp-checkpoint "$grasp" \
+  --out "$out/pbvs" --json > "$out/pbvs.json"
 for spec in "$@"; do
   run=${spec%:anti}
   name=$(basename "$run")
   extra=()
   if [ "$spec" != "$run" ]; then name=$name-anti; extra=(--set servo.antisymmetric=true); fi
   names+=("$name")
-  $bin -q --threads 2 grasp-bench --config configs/grasp_bench.yaml --vs-checkpoint "$run" "${extra[@]}" \
-    --grasp-checkpoint "$grasp" --out "runs/grasp_bench/$name" --json > "runs/grasp_bench/$name.json"
+  $bin -q --threads 2 grasp-bench --config "$config" --vs-checkpoint "$run" "${extra[@]}" \
+    --grasp-checkpoint "$grasp" --out "$out/$name" --json > "$out/$name.json"
 done
-/usr/bin/python3 - "${names[@]}" <<'PY'
+/usr/bin/python3 - "$out" "${names[@]}" <<'PY'
 import csv, json, statistics, sys
+out = sys.argv[1]
+print(f"{out}:")
 print(f"{'controller':16} {'successes':>10} {'rate':>7} {'grasp fail':>11} {'VS fail':>8} {'median mm':>10} {'median px':>10}")
-for n in sys.argv[1:]:
-    j = json.load(open(f"runs/grasp_bench/{n}.json"))
-    rows = list(csv.DictReader(open(f"runs/grasp_bench/{n}/attempts.csv")))
+for n in sys.argv[2:]:
+    j = json.load(open(f"{out}/{n}.json"))
+    rows = list(csv.DictReader(open(f"{out}/{n}/attempts.csv")))
     mm = statistics.median((float(r["x_mm"])**2 + float(r["y_mm"])**2 + float(r["z_mm"])**2) ** 0.5 for r in rows)
     px = statistics.median(float(r["image_px"]) for r in rows)
     print(f"{n:16} {j['successes']:>7}/{j['attempts']:<2} {100 * j['success_rate']:>6.1f}% {j['failures']['grasp']:>11} "

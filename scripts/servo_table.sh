@@ -24,12 +24,13 @@ done
 /usr/bin/python3 - "${runs[@]}" <<'PY'
 import json, os, sys
 names = ["pbvs"] + [os.path.basename(r[:-5]) + "-anti" if r.endswith(":anti") else os.path.basename(r) for r in sys.argv[1:]]
-print(f"{'experiment':9} {'controller':14} {'stop':15} {'iter':>5} {'x mm':>8} {'y mm':>8} {'z mm':>8} {'a deg':>7} {'b deg':>7} {'g deg':>7} {'Hz':>6}")
+print(f"{'experiment':9} {'controller':14} {'stop':15} {'iter':>5} {'x mm':>8} {'y mm':>8} {'z mm':>8} {'a deg':>7} {'b deg':>7} {'g deg':>7} {'px':>7} {'Hz':>6}")
 for exp in ["table8", "dynamic", "moving"]:
     for n in names:
         j = json.load(open(f"runs/servo/{exp}-{n}.json"))
         e = j["final_error"]
         print(f"{exp:9} {n:14} {j['stop_reason']:15} {j['iterations']:>5} {e['x_mm']:>8.2f} {e['y_mm']:>8.2f} {e['z_mm']:>8.2f} "
-              f"{e['alpha_deg']:>7.3f} {e['beta_deg']:>7.3f} {e['gamma_deg']:>7.3f} {j['loop_hz']:>6.1f}")
+              f"{e['alpha_deg']:>7.3f} {e['beta_deg']:>7.3f} {e['gamma_deg']:>7.3f} {j['final_image_error_px']:>7.2f} {j['loop_hz']:>6.1f}")
+print("px: final image error, the object box's corners and centre, current against desired view (docs/sim.md)")
 print("paper (Model 1 on the Kinova Gen3, Table 8): within 1.3 / 2.3 / 4.0 mm and 0.56 / 0.29 / 0.57 deg")
 PY

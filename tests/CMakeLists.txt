@@ -21,6 +21,7 @@ add_executable(graspvs_core_tests
 target_include_directories(graspvs_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(graspvs_core_tests PRIVATE graspvs_core GTest::gtest_main Boost::headers)
 target_compile_definitions(graspvs_core_tests PRIVATE
+  GRASPVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   GRASPVS_SAMPLE_DIR="${PROJECT_SOURCE_DIR}/datasets/cornell-sample"
   GRASPVS_BINARY="$<TARGET_FILE:graspvs>")
 add_dependencies(graspvs_core_tests graspvs)

@@ -2,7 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
+#include "graspvs/sim/sim_config.h"
 #include "graspvs/train/grasp_config.h"
+#include "graspvs/train/vs_config.h"
 #include "test_util.h"
 
 namespace graspvs {
@@ -102,6 +106,30 @@ TEST(Config, ListKeys) {
   EXPECT_NE(message("scenes:\n  textures: [[a]]\n").find("items must be single values"), std::string::npos);
   EXPECT_NE(message("seed: [1, 2]\n").find("d.yaml:1: 'seed' takes a single value"), std::string::npos);
   EXPECT_NE(message("", {"scenes.textures=a.png"}).find("expected a list"), std::string::npos);
+}
+
+// Every config the repo ships loads and passes its typed checks (a renamed key fails here).
+TEST(Config, ShippedConfigsValidate) {
+  int n = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(std::string(GRASPVS_SOURCE_DIR) + "/configs")) {
+    if (entry.path().extension() != ".yaml") continue;
+    SCOPED_TRACE(entry.path().string());
+    const Config c = Config::Load(entry.path().string());
+    EXPECT_NO_THROW({
+      if (IsVsConfig(c)) {
+        ReadVsTrainConfig(c);
+      } else {
+        ReadGraspConfig(c);
+      }
+      ReadVsMakeOptions(c);
+      ReadSimConfig(c);
+    });
+    ++n;
+  }
+  EXPECT_GE(n, 14);
+  const VsTrainConfig servo = ReadVsTrainConfig(Config::Load(std::string(GRASPVS_SOURCE_DIR) + "/configs/vs_servo.yaml"));
+  EXPECT_EQ(servo.loss, "relative");
+  EXPECT_EQ(servo.train.epochs, 10);
 }
 
 }  // namespace
