@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
@@ -39,7 +40,11 @@ nlohmann::json VsScore::ToJson() const {
     zero += zero_units[a] / 6;
   }
   nlohmann::json bands_json = nlohmann::json::array();
-  const char* names[3] = {"below 1", "1 to 3", "above 3"};
+  // Band names from the edges, so that the two cannot disagree.
+  char names[3][32];
+  std::snprintf(names[0], sizeof names[0], "below %g", kBandEdges[0]);
+  std::snprintf(names[1], sizeof names[1], "%g to %g", kBandEdges[0], kBandEdges[1]);
+  std::snprintf(names[2], sizeof names[2], "above %g", kBandEdges[1]);
   for (int b = 0; b < 3; ++b) {
     const Band& d = bands[b];
     const double pairs = std::max<int64_t>(d.n, 1);
