@@ -10,18 +10,20 @@ add_library(graspvs_core
   graspvs/data/crops.cc
   graspvs/data/summary.cc
   graspvs/data/grasp_batches.cc
+  graspvs/data/augment.cc
   graspvs/data/vs_scene.cc
   graspvs/data/vs_dataset.cc
   graspvs/data/vs_make.cc
   graspvs/data/vs_batches.cc
   graspvs/models/options.cc
-  graspvs/models/grasp_codec.cc
+  graspvs/data/grasp_codec.cc
   graspvs/train/config.cc
   graspvs/train/defaults.cc
   graspvs/train/grasp_config.cc
   graspvs/train/vs_config.cc
   graspvs/eval/overlay.cc
   graspvs/eval/plot.cc
+  graspvs/eval/stats.cc
   graspvs/sim/servo.cc
   graspvs/sim/servo_report.cc
   graspvs/sim/sim_config.cc
@@ -47,7 +49,9 @@ add_library(graspvs_torch
   graspvs/train/run.cc
   graspvs/train/grasp_train.cc
   graspvs/train/vs_loss.cc
+  graspvs/train/grasp_loss.cc
   graspvs/train/vs_train.cc
+  graspvs/train/cv.cc
   graspvs/eval/grasp_eval.cc
   graspvs/eval/vs_eval.cc
   graspvs/serve/grasp_predictor.cc

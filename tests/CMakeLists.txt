@@ -15,7 +15,7 @@ add_executable(graspvs_core_tests
   sim/servo_test.cc
   apps/cli_test.cc
   train/config_test.cc
-  models/grasp_codec_test.cc
+  data/grasp_codec_test.cc
   serve/window_test.cc
 )
 target_include_directories(graspvs_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -43,6 +43,7 @@ int main(int argc, char** argv) {
   graspvs::app::RegisterVsDataset(app);
   graspvs::app::RegisterServo(app);
   graspvs::app::RegisterGraspBench(app);
+  graspvs::app::RegisterCv(app);
 
   try {
     app.parse(argc, argv);

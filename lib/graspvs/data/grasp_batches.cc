@@ -4,6 +4,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "graspvs/common/error.h"
+#include "graspvs/common/rng.h"
 
 namespace graspvs {
 
@@ -28,35 +29,49 @@ void ImageToInput(const cv::Mat& bgr, float* out) {
 
 void FillGraspBatch(const CornellDataset& ds, const ImageCache& cache,
                     const std::vector<CropInstance>& index, const std::vector<int64_t>& order,
-                    int64_t batch_index, int batch_size, const CropOptions& crop, GraspBatch* b) {
+                    int64_t batch_index, int batch_size, const GraspSampling& g, GraspBatch* b) {
   const int64_t begin = batch_index * batch_size;
   const int64_t end = std::min<int64_t>(begin + batch_size, order.size());
-  const int side = crop.out_size;
-  const GraspTargetCodec codec{static_cast<double>(side)};
+  const int side = g.crop.out_size;
+  GraspTargetCodec codec = g.codec;
+  codec.size = side;
+  const int d = codec.Dims();
   b->index = batch_index;
   b->size = static_cast<int>(end - begin);
   b->side = side;
+  b->dims = d;
   b->images.resize(static_cast<size_t>(b->size) * side * side * 3);
-  b->targets.resize(static_cast<size_t>(b->size) * 5);
+  b->targets.resize(static_cast<size_t>(b->size) * d);
   b->instances.assign(order.begin() + begin, order.begin() + end);
+  b->max_targets = 0;
+  if (g.all_targets)
+    for (int i = 0; i < b->size; ++i)
+      b->max_targets = std::max<int>(b->max_targets, ds.images[index[b->instances[i]].image].positives.size());
+  b->all_targets.assign(static_cast<size_t>(b->size) * b->max_targets * d, 0.f);
+  const uint64_t epoch_seed = Rng::Derive(g.crop.seed ^ 0xA5A5A5A5ull, static_cast<uint64_t>(g.epoch));
+  std::vector<Corners> labels;
   for (int i = 0; i < b->size; ++i) {
     const CropInstance& in = index[b->instances[i]];
-    const cv::Mat patch = MakeCrop(cache.Get(in.image), in, crop);
+    const cv::Mat patch = AugmentedCrop(cache.Get(in.image), ds.images[in.image], in, g.crop, g.augment,
+                                        Rng::Derive(epoch_seed, static_cast<uint64_t>(b->instances[i])), &labels);
     ImageToInput(patch, b->images.data() + static_cast<size_t>(i) * side * side * 3);
-    const CornellImage& im = ds.images[in.image];
-    const Corners target = ToWindow(im.positives[in.target], in.ox, in.oy, crop.Scale());
-    const auto t = codec.Encode(FromCorners(target));
-    std::copy(t.begin(), t.end(), b->targets.begin() + i * 5);
+    const auto t = codec.Encode(FromCorners(labels[in.target]));
+    std::copy(t.begin(), t.begin() + d, b->targets.begin() + static_cast<size_t>(i) * d);
+    for (int j = 0; j < b->max_targets; ++j) {
+      const auto tj = codec.Encode(FromCorners(labels[j < static_cast<int>(labels.size()) ? j : 0]));
+      std::copy(tj.begin(), tj.begin() + d,
+                b->all_targets.begin() + (static_cast<size_t>(i) * b->max_targets + j) * d);
+    }
   }
 }
 
 GraspBatchPrefetcher::GraspBatchPrefetcher(const CornellDataset& ds, const ImageCache& cache,
                                            const std::vector<CropInstance>& index,
                                            std::vector<int64_t> order, int batch_size,
-                                           const CropOptions& crop, int workers,
+                                           const GraspSampling& sampling, int workers,
                                            int64_t first_batch)
     : ds_(ds), cache_(cache), index_(index), order_(std::move(order)), batch_size_(batch_size),
-      crop_(crop) {
+      sampling_(sampling) {
   num_batches_ = (static_cast<int64_t>(order_.size()) + batch_size - 1) / batch_size;
   next_to_make_ = next_to_give_ = first_batch;
   capacity_ = 2 * workers;
@@ -85,7 +100,7 @@ void GraspBatchPrefetcher::Work() {
     }
     GraspBatch b;
     try {
-      FillGraspBatch(ds_, cache_, index_, order_, mine, batch_size_, crop_, &b);
+      FillGraspBatch(ds_, cache_, index_, order_, mine, batch_size_, sampling_, &b);
     } catch (...) {
       std::lock_guard<std::mutex> lock(mu_);
       error_ = std::current_exception();

@@ -12,9 +12,10 @@
 #include <thread>
 #include <vector>
 
+#include "graspvs/data/augment.h"
 #include "graspvs/data/cornell.h"
 #include "graspvs/data/crops.h"
-#include "graspvs/models/grasp_codec.h"
+#include "graspvs/data/grasp_codec.h"
 
 namespace graspvs {
 
@@ -31,19 +32,33 @@ class ImageCache {
 // Network input normalisation: RGB order, value / 127.5 - 1, so pixels are in [-1, 1].
 void ImageToInput(const cv::Mat& bgr224, float* out_hwc);
 
+// How a batch's instances become inputs and targets.
+struct GraspSampling {
+  CropOptions crop;
+  AugmentOptions augment;   // none for evaluation
+  GraspTargetCodec codec;
+  int epoch = 0;            // seeds the augmentation draws, with crop.seed and the instance
+  bool all_targets = false; // also fill GraspBatch::all_targets (train.target: nearest)
+};
+
 struct GraspBatch {
   int64_t index = 0;           // batch number within the epoch
   int size = 0;                // instances in this batch
   int side = 0;                // crop side
+  int dims = 5;                // codec outputs per rectangle
   std::vector<float> images;   // size * side * side * 3, NHWC, normalised RGB
-  std::vector<float> targets;  // size * 5, GraspTargetCodec of each instance's target
+  std::vector<float> targets;  // size * dims, the codec of each instance's drawn target
+  // With all_targets: size * max_targets * dims, every positive of each instance's image,
+  // padded by repeating its first (a min over them is unchanged by the padding).
+  int max_targets = 0;
+  std::vector<float> all_targets;
   std::vector<int64_t> instances;  // indices into the crop index
 };
 
 // Cuts batch `index` of `order` (indices into `index`) into `out`.
 void FillGraspBatch(const CornellDataset& ds, const ImageCache& cache,
                     const std::vector<CropInstance>& index, const std::vector<int64_t>& order,
-                    int64_t batch_index, int batch_size, const CropOptions& crop, GraspBatch* out);
+                    int64_t batch_index, int batch_size, const GraspSampling& sampling, GraspBatch* out);
 
 // Produces batches first_batch, first_batch + 1, ... of one epoch's `order` on `workers`
 // threads, at most 2 * workers ahead of the consumer; Next() returns them in order.
@@ -51,7 +66,7 @@ class GraspBatchPrefetcher {
  public:
   GraspBatchPrefetcher(const CornellDataset& ds, const ImageCache& cache,
                        const std::vector<CropInstance>& index, std::vector<int64_t> order,
-                       int batch_size, const CropOptions& crop, int workers,
+                       int batch_size, const GraspSampling& sampling, int workers,
                        int64_t first_batch = 0);
   ~GraspBatchPrefetcher();
   int64_t NumBatches() const { return num_batches_; }
@@ -68,7 +83,7 @@ class GraspBatchPrefetcher {
   const std::vector<CropInstance>& index_;
   const std::vector<int64_t> order_;
   const int batch_size_;
-  const CropOptions crop_;
+  const GraspSampling sampling_;
   int64_t num_batches_ = 0;
   int capacity_ = 2;
   double last_wait_ = 0;

@@ -37,6 +37,25 @@ const std::vector<int>& Splits::Get(const std::string& name) const {
   throw OptionError("split must be train, val or test, got '" + name + "'");
 }
 
+namespace {
+
+// Unit key of an image: its id (IW) or its object (OW).
+int UnitOf(const CornellImage& im, SplitMode mode) {
+  return mode == SplitMode::kImageWise ? im.id : im.object_id;
+}
+
+void WriteJsonAtomically(const nlohmann::json& j, const std::string& path) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    out << j.dump(1) << '\n';
+    if (!out) throw Error("cannot write " + tmp);
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+}  // namespace
+
 Splits MakeSplits(const CornellDataset& ds, const SplitOptions& options) {
   if (const std::string why = options.Validate(); !why.empty()) throw OptionError(why);
   // Units: an image each (IW) or an object each (OW); every unit lists its image ids.
@@ -44,7 +63,7 @@ Splits MakeSplits(const CornellDataset& ds, const SplitOptions& options) {
   for (const auto& im : ds.images) {
     if (options.mode == SplitMode::kObjectWise && im.object_id < 0)
       throw DataError(ds.root + ": object-wise split needs z.txt (image_id object_id category)");
-    units[options.mode == SplitMode::kImageWise ? im.id : im.object_id].push_back(im.id);
+    units[UnitOf(im, options.mode)].push_back(im.id);
   }
   std::vector<int> keys;
   for (const auto& [k, _] : units) keys.push_back(k);
@@ -74,17 +93,122 @@ Splits MakeSplits(const CornellDataset& ds, const SplitOptions& options) {
   return s;
 }
 
-void WriteSplits(const Splits& s, const std::string& path) {
-  nlohmann::json j = {{"mode", ToString(s.mode)}, {"seed", s.seed},
-                      {"train", s.train},         {"val", s.val},
-                      {"test", s.test}};
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << j.dump(1) << '\n';
-    if (!out) throw Error("cannot write " + tmp);
+
+Folds MakeFolds(const CornellDataset& ds, SplitMode mode, int k, uint64_t seed) {
+  if (k < 2) throw OptionError("--folds must be >= 2, got " + std::to_string(k));
+  std::map<int, std::vector<int>> units;
+  for (const auto& im : ds.images) {
+    if (mode == SplitMode::kObjectWise && im.object_id < 0)
+      throw DataError(ds.root + ": object-wise folds need z.txt (image_id object_id category); pcd" +
+                      std::to_string(im.id) + " has no object");
+    if (im.positives.empty())
+      throw DataError(im.pos_path + ": no positive rectangle (image " + std::to_string(im.id) +
+                      " cannot be scored)");
+    units[UnitOf(im, mode)].push_back(im.id);
   }
-  std::filesystem::rename(tmp, path);
+  const int n = static_cast<int>(units.size());
+  if (k > n)
+    throw OptionError("--folds " + std::to_string(k) + " is more than the " + std::to_string(n) + " " +
+                      (mode == SplitMode::kImageWise ? "images" : "objects") + " at " + ds.root);
+  std::vector<int> keys;
+  for (const auto& [key, _] : units) keys.push_back(key);
+  Rng rng(seed);
+  rng.Shuffle(keys);
+  Folds f;
+  f.mode = mode;
+  f.seed = seed;
+  f.images.resize(k);
+  for (int i = 0; i < n; ++i) {
+    auto& dst = f.images[i % k];
+    const auto& ids = units[keys[i]];
+    dst.insert(dst.end(), ids.begin(), ids.end());
+  }
+  for (auto& v : f.images) std::sort(v.begin(), v.end());
+  return f;
+}
+
+Splits FoldSplits(const CornellDataset& ds, const Folds& folds, int k, double val_fraction) {
+  if (k < 0 || k >= folds.size()) throw OptionError("fold " + std::to_string(k) + " out of range");
+  if (!(val_fraction >= 0 && val_fraction < 1)) throw OptionError("data.val_fraction must be in [0, 1)");
+  Splits s;
+  s.mode = folds.mode;
+  s.seed = folds.seed;
+  s.test = folds.images[k];
+  const std::set<int> test(s.test.begin(), s.test.end());
+  std::map<int, std::vector<int>> units;  // the other folds' units
+  std::set<int> all_units;
+  for (const auto& im : ds.images) {
+    all_units.insert(UnitOf(im, folds.mode));
+    if (!test.count(im.id)) units[UnitOf(im, folds.mode)].push_back(im.id);
+  }
+  const int n_units = static_cast<int>(all_units.size());
+  std::vector<int> keys;
+  for (const auto& [key, _] : units) keys.push_back(key);
+  Rng rng(Rng::Derive(folds.seed, 1000 + static_cast<uint64_t>(k)));
+  rng.Shuffle(keys);
+  int n_val = static_cast<int>(std::lround(val_fraction * n_units));
+  if (val_fraction > 0 && n_val == 0) n_val = 1;
+  if (n_val >= static_cast<int>(keys.size()))
+    throw DataError(ds.root + ": fold " + std::to_string(k) + " leaves " + std::to_string(keys.size()) +
+                    " units for training and a validation carve-out of " + std::to_string(n_val));
+  for (size_t i = 0; i < keys.size(); ++i) {
+    auto& dst = static_cast<int>(i) < n_val ? s.val : s.train;
+    dst.insert(dst.end(), units[keys[i]].begin(), units[keys[i]].end());
+  }
+  for (auto* v : {&s.train, &s.val, &s.test}) std::sort(v->begin(), v->end());
+  return s;
+}
+
+void WriteFolds(const Folds& f, const std::string& path) {
+  WriteJsonAtomically({{"mode", ToString(f.mode)}, {"seed", f.seed}, {"folds", f.images}}, path);
+}
+
+Folds ReadFolds(const std::string& path, const CornellDataset& ds) {
+  std::ifstream in(path);
+  if (!in) throw ParseError(path, 0, "cannot open folds file");
+  Folds f;
+  try {
+    const nlohmann::json j = nlohmann::json::parse(in);
+    f.mode = SplitModeFromString(j.at("mode").get<std::string>());
+    f.seed = j.at("seed").get<uint64_t>();
+    f.images = j.at("folds").get<std::vector<std::vector<int>>>();
+  } catch (const nlohmann::json::exception& e) {
+    throw ParseError(path, 0, std::string("not a folds file: ") + e.what());
+  } catch (const OptionError& e) {
+    throw ParseError(path, 0, e.what());
+  }
+  if (f.size() < 2) throw ParseError(path, 0, "needs at least 2 folds");
+  std::map<int, int> fold_of_image, fold_of_object;
+  for (int k = 0; k < f.size(); ++k) {
+    if (f.images[k].empty()) throw DataError(path + ": fold " + std::to_string(k) + " is empty");
+    for (int id : f.images[k]) {
+      const int idx = ds.IndexOf(id);
+      if (idx < 0)
+        throw DataError(path + ": image " + std::to_string(id) + " (fold " + std::to_string(k) +
+                        ") is not in the dataset at " + ds.root);
+      if (!fold_of_image.emplace(id, k).second)
+        throw DataError(path + ": image " + std::to_string(id) + " is in folds " +
+                        std::to_string(fold_of_image[id]) + " and " + std::to_string(k));
+      if (f.mode == SplitMode::kObjectWise) {
+        const int obj = ds.images[idx].object_id;
+        auto [it, fresh] = fold_of_object.emplace(obj, k);
+        if (!fresh && it->second != k)
+          throw DataError(path + ": object " + std::to_string(obj) + " is in folds " +
+                          std::to_string(it->second) + " and " + std::to_string(k));
+      }
+    }
+    std::sort(f.images[k].begin(), f.images[k].end());
+  }
+  if (fold_of_image.size() != ds.images.size())
+    throw DataError(path + ": covers " + std::to_string(fold_of_image.size()) + " of the " +
+                    std::to_string(ds.images.size()) + " images at " + ds.root);
+  return f;
+}
+
+void WriteSplits(const Splits& s, const std::string& path) {
+  WriteJsonAtomically({{"mode", ToString(s.mode)}, {"seed", s.seed}, {"train", s.train},
+                       {"val", s.val}, {"test", s.test}},
+                      path);
 }
 
 Splits ReadSplits(const std::string& path, const CornellDataset& ds) {

@@ -43,4 +43,26 @@ void WriteSplits(const Splits& splits, const std::string& path);
 // every image in one split, and for OW no object in two splits.
 Splits ReadSplits(const std::string& path, const CornellDataset& ds);
 
+// K-fold cross-validation: the units (images for IW, objects for OW) shuffled with the seed and
+// dealt round-robin into K folds, so fold sizes differ by at most one unit. Every image lies in
+// exactly one fold; for OW no object spans two folds.
+struct Folds {
+  SplitMode mode = SplitMode::kObjectWise;
+  uint64_t seed = 0;
+  std::vector<std::vector<int>> images;  // image ids per fold, sorted
+
+  int size() const { return static_cast<int>(images.size()); }
+};
+
+// Checks before any training: K >= 2, K <= the number of units, OW needs z.txt, every image has
+// a positive rectangle. A DataError / OptionError names what is wrong.
+Folds MakeFolds(const CornellDataset& ds, SplitMode mode, int k, uint64_t seed);
+// The split for fold `k`: its images are the test split; `val_fraction` of all units (at least
+// one when > 0) is carved from the other folds' units, by the seed; the rest trains.
+Splits FoldSplits(const CornellDataset& ds, const Folds& folds, int k, double val_fraction);
+// JSON: {"mode", "seed", "folds": [[ids], ...]}, written atomically; the reader checks it
+// against the dataset as ReadSplits does (known ids, each image in one fold, OW objects whole).
+void WriteFolds(const Folds& folds, const std::string& path);
+Folds ReadFolds(const std::string& path, const CornellDataset& ds);
+
 }  // namespace graspvs

@@ -4,13 +4,14 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <numeric>
 #include <opencv2/imgproc.hpp>
 
 #include "graspvs/data/summary.h"
 #include "graspvs/eval/overlay.h"
-#include "graspvs/models/grasp_codec.h"
+#include "graspvs/data/grasp_codec.h"
 
 namespace graspvs {
 
@@ -19,6 +20,9 @@ CropScore ScoreCrops(GraspPredictor& predictor, const CornellDataset& ds, const 
                      int batch_size) {
   CropScore s;
   const CropOptions& crop = predictor.crop();
+  GraspSampling sampling;  // the plain crops, no augmentation
+  sampling.crop = crop;
+  sampling.codec = predictor.codec();
   std::vector<int64_t> order(index.size());
   std::iota(order.begin(), order.end(), 0);
   GraspBatch b;
@@ -27,20 +31,47 @@ CropScore ScoreCrops(GraspPredictor& predictor, const CornellDataset& ds, const 
   int64_t correct = 0;
   const int64_t batches = (static_cast<int64_t>(index.size()) + batch_size - 1) / batch_size;
   for (int64_t k = 0; k < batches; ++k) {
-    FillGraspBatch(ds, cache, index, order, k, batch_size, crop, &b);
+    FillGraspBatch(ds, cache, index, order, k, batch_size, sampling, &b);
     const auto rects = predictor.PredictInputs(b.images.data(), b.size, &raw);
     for (int i = 0; i < b.size; ++i) {
-      for (int j = 0; j < 5; ++j) se += std::pow(raw[5 * i + j] - b.targets[5 * i + j], 2);
+      for (int j = 0; j < b.dims; ++j) se += std::pow(raw[b.dims * i + j] - b.targets[b.dims * i + j], 2);
       const CropInstance& in = index[b.instances[i]];
       correct += MatchGrasp(ToCorners(rects[i]), CropLabels(ds.images[in.image], in, crop), rule).success;
     }
   }
   s.n = static_cast<int64_t>(index.size());
   if (s.n > 0) {
-    s.loss = se / (5.0 * s.n);
+    s.loss = se / (static_cast<double>(b.dims) * s.n);
     s.accuracy = static_cast<double>(correct) / s.n;
   }
   return s;
+}
+
+std::vector<ImageScore> ScoreImages(GraspPredictor& predictor, const CornellDataset& ds,
+                                    const ImageCache& cache, const std::vector<int>& image_indices,
+                                    const SuccessRule& rule) {
+  std::vector<ImageScore> out;
+  out.reserve(image_indices.size());
+  for (int i : image_indices) {
+    ImageScore s;
+    s.image = i;
+    s.pred = predictor.Predict(cache.Get(i));
+    s.match = MatchGrasp(ToCorners(s.pred), ds.images.at(i).positives, rule);
+    out.push_back(s);
+  }
+  return out;
+}
+
+cv::Mat ImageOverlay(const CornellDataset& ds, const ImageCache& cache, const ImageScore& s,
+                     const std::string& caption_suffix) {
+  const CornellImage& im = ds.images.at(s.image);
+  cv::Mat img = cache.Get(s.image).clone();
+  for (const auto& c : im.positives) DrawGrasp(img, c, kLabelColor, 1);
+  DrawGrasp(img, ToCorners(s.pred), kPredColor, 2);
+  char jac[16];
+  std::snprintf(jac, sizeof jac, "%.2f", s.match.best_jaccard);
+  Caption(img, "pcd" + std::to_string(im.id) + (s.match.success ? " ok" : " miss") + " J=" + jac + caption_suffix, 0.7);
+  return img;
 }
 
 nlohmann::json EvaluateGrasp(GraspPredictor& predictor, const GraspTrainConfig& cfg,
@@ -54,24 +85,17 @@ nlohmann::json EvaluateGrasp(GraspPredictor& predictor, const GraspTrainConfig& 
   const CropScore inst = ScoreCrops(predictor, ds, cache, index, cfg.eval.rule);
 
   // Whole images, through predict's own window rule: no label decides where to look.
+  const std::vector<ImageScore> scores = ScoreImages(predictor, ds, cache, test, cfg.eval.rule);
   int correct = 0;
   double jaccard_sum = 0;
   std::vector<cv::Mat> tiles;
   std::filesystem::create_directories(out_dir);
-  for (size_t k = 0; k < test.size(); ++k) {
-    const CornellImage& im = ds.images[test[k]];
-    const GraspRect r = predictor.Predict(cache.Get(test[k]));
-    const GraspMatch m = MatchGrasp(ToCorners(r), im.positives, cfg.eval.rule);
-    correct += m.success;
-    jaccard_sum += m.best_jaccard;
+  for (size_t k = 0; k < scores.size(); ++k) {
+    correct += scores[k].match.success;
+    jaccard_sum += scores[k].match.best_jaccard;
     if (static_cast<int>(k) < cfg.eval.overlays) {
-      cv::Mat img = cache.Get(test[k]).clone();
-      for (const auto& c : im.positives) DrawGrasp(img, c, kLabelColor, 1);
-      DrawGrasp(img, ToCorners(r), kPredColor, 2);
-      const std::string caption = "pcd" + std::to_string(im.id) + (m.success ? " ok" : " miss") +
-                                  " J=" + std::to_string(m.best_jaccard).substr(0, 4);
-      Caption(img, caption, 0.7);
-      WriteImage(out_dir + "/pcd" + std::to_string(im.id) + ".png", img);
+      const cv::Mat img = ImageOverlay(ds, cache, scores[k]);
+      WriteImage(out_dir + "/pcd" + std::to_string(ds.images[scores[k].image].id) + ".png", img);
       cv::Mat small;
       cv::resize(img, small, {320, 240}, 0, 0, cv::INTER_AREA);
       tiles.push_back(small);

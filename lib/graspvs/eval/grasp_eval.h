@@ -26,6 +26,19 @@ CropScore ScoreCrops(GraspPredictor& predictor, const CornellDataset& ds, const 
                      const std::vector<CropInstance>& index, const SuccessRule& rule,
                      int batch_size = 64);
 
+// One whole image scored through predict's window rule (no label decides where to look).
+struct ImageScore {
+  int image = 0;   // index into ds.images
+  GraspRect pred;  // in the image's pixels
+  GraspMatch match;
+};
+std::vector<ImageScore> ScoreImages(GraspPredictor& predictor, const CornellDataset& ds,
+                                    const ImageCache& cache, const std::vector<int>& image_indices,
+                                    const SuccessRule& rule);
+// The image with its labels (blue) and the prediction (red), captioned "pcdN ok|miss J=...".
+cv::Mat ImageOverlay(const CornellDataset& ds, const ImageCache& cache, const ImageScore& s,
+                     const std::string& caption_suffix = "");
+
 // The full report: {"split", "instances": {...}, "images": {...}, "latency_ms", ...}. Writes
 // overlay PNGs (prediction red, labels blue) of `cfg.eval.overlays` test images to out_dir.
 nlohmann::json EvaluateGrasp(GraspPredictor& predictor, const GraspTrainConfig& cfg,

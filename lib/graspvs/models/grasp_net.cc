@@ -15,7 +15,7 @@ GraspNetImpl::GraspNetImpl(const ModelOptions& o) {
   trunk = register_module("trunk", ConvTrunk(TrunkOptions{3, false}));
   const int64_t s = trunk->OutputSide(o.input_size);  // 224 -> 6
   flatten_ = 128 * s * s;
-  head = register_module("head", RegressionHead(flatten_, 5, o.dropout));
+  head = register_module("head", RegressionHead(flatten_, o.Outputs(), o.dropout));
 }
 
 torch::Tensor GraspNetImpl::forward(torch::Tensor x) {

@@ -18,7 +18,7 @@ namespace graspvs {
 class GraspNetImpl : public torch::nn::Module {
  public:
   explicit GraspNetImpl(const ModelOptions& options = {});
-  // x: [B, 3, S, S] float, RGB, values normalised by NormalizeImage. Returns [B, 5].
+  // x: [B, 3, S, S] float, RGB, values normalised by NormalizeImage. Returns [B, 5] (model.angle sincos: [B, 6]).
   torch::Tensor forward(torch::Tensor x);
   int64_t FlattenSize() const { return flatten_; }
 

@@ -11,7 +11,9 @@ struct ModelOptions {
   std::string name = "grasp_cnn";
   int input_size = 224;  // the crop's out_size
   double dropout = 0.5;
+  std::string angle = "theta";  // theta: the paper's 5 outputs | sincos: cos 2t, sin 2t (6)
 
+  int Outputs() const { return angle == "sincos" ? 6 : 5; }
   std::string Validate() const;  // empty when valid, else "model.<key> ..."
 };
 

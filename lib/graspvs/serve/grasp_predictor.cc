@@ -4,7 +4,7 @@
 #include <chrono>
 
 #include "graspvs/data/grasp_batches.h"
-#include "graspvs/models/grasp_codec.h"
+#include "graspvs/data/grasp_codec.h"
 #include "graspvs/serve/grasp_engine.h"
 #include "graspvs/serve/grasp_predictor_impl.h"
 #include "graspvs/train/checkpoint.h"
@@ -23,10 +23,12 @@ GraspPredictor::~GraspPredictor() = default;
 GraspPredictor::GraspPredictor(GraspPredictor&&) noexcept = default;
 GraspPredictor& GraspPredictor::operator=(GraspPredictor&&) noexcept = default;
 
-GraspPredictor PlainPredictor(GraspNet model, const CropOptions& crop) {
+GraspPredictor PlainPredictor(GraspNet model, const CropOptions& crop, const GraspTargetCodec& codec) {
   auto impl = std::make_unique<GraspPredictor::Impl>();
   impl->model = model;
   impl->crop = crop;
+  impl->codec = codec;
+  impl->codec.size = crop.out_size;
   impl->forward = [model](const torch::Tensor& x) mutable { return model->forward(x); };
   return GraspPredictor(std::move(impl));
 }
@@ -39,7 +41,7 @@ GraspPredictor GraspPredictor::FromCheckpoint(const std::string& path_or_run, bo
   GraspNet model = GraspModels().Build(g.model.name, g.model);
   LoadCheckpoint(path, *model);
   model->eval();
-  GraspPredictor p = PlainPredictor(model, g.crop);
+  GraspPredictor p = PlainPredictor(model, g.crop, g.codec);
   p.impl_->checkpoint = path;
   if (fast) p.impl_->forward = CompileGraspNet(model);
   return p;
@@ -50,12 +52,13 @@ GraspPredictor GraspPredictor::Untrained(bool fast) {
   torch::manual_seed(g.seed);
   GraspNet model = GraspModels().Build(g.model.name, g.model);
   model->eval();
-  GraspPredictor p = PlainPredictor(model, g.crop);
+  GraspPredictor p = PlainPredictor(model, g.crop, g.codec);
   if (fast) p.impl_->forward = CompileGraspNet(model);
   return p;
 }
 
 const CropOptions& GraspPredictor::crop() const { return impl_->crop; }
+const GraspTargetCodec& GraspPredictor::codec() const { return impl_->codec; }
 const std::string& GraspPredictor::checkpoint() const { return impl_->checkpoint; }
 
 std::vector<GraspRect> GraspPredictor::PredictInputs(const float* nhwc, int n,
@@ -64,10 +67,11 @@ std::vector<GraspRect> GraspPredictor::PredictInputs(const float* nhwc, int n,
   const int side = impl_->crop.out_size;
   const torch::Tensor out = impl_->forward(InputTensor(nhwc, n, side)).contiguous();
   const float* v = out.data_ptr<float>();
-  const GraspTargetCodec codec{static_cast<double>(side)};
+  const int d = impl_->codec.Dims();
+  TORCH_CHECK(out.size(1) == d, "grasp predictor: the network gives ", out.size(1), " outputs, its codec reads ", d);
   std::vector<GraspRect> rects;
-  for (int i = 0; i < n; ++i) rects.push_back(codec.Decode(v + 5 * i));
-  if (raw) raw->assign(v, v + 5 * n);
+  for (int i = 0; i < n; ++i) rects.push_back(impl_->codec.Decode(v + d * i));
+  if (raw) raw->assign(v, v + d * n);
   return rects;
 }
 

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "graspvs/data/crops.h"
+#include "graspvs/data/grasp_codec.h"
 #include "graspvs/geometry/rectangle.h"
 #include "graspvs/serve/window.h"
 
@@ -28,9 +29,10 @@ class GraspPredictor {
   GraspPredictor& operator=(GraspPredictor&&) noexcept;
 
   const CropOptions& crop() const;
+  const GraspTargetCodec& codec() const;  // the raw outputs' meaning
   const std::string& checkpoint() const;
   // Rectangles in input pixels for n inputs laid out NHWC (normalised by ImageToInput).
-  // `targets_out`, when given, receives the raw 5 outputs per input.
+  // `raw`, when given, receives the raw outputs (codec().Dims() per input).
   std::vector<GraspRect> PredictInputs(const float* nhwc, int n, std::vector<float>* raw = nullptr);
   // One image of any size (8-bit BGR): the rectangle in that image's pixels.
   GraspRect Predict(const cv::Mat& bgr);

@@ -6,6 +6,7 @@
 
 #include <functional>
 
+#include "graspvs/data/grasp_codec.h"
 #include "graspvs/models/grasp_net.h"
 #include "graspvs/serve/grasp_predictor.h"
 
@@ -14,12 +15,13 @@ namespace graspvs {
 struct GraspPredictor::Impl {
   GraspNet model{nullptr};
   CropOptions crop;
+  GraspTargetCodec codec;
   std::string checkpoint;
   std::function<torch::Tensor(const torch::Tensor&)> forward;  // eval-mode forward
 };
 
 // A predictor that runs `model` as it is (eval mode, no copy): for validation during training.
-GraspPredictor PlainPredictor(GraspNet model, const CropOptions& crop);
+GraspPredictor PlainPredictor(GraspNet model, const CropOptions& crop, const GraspTargetCodec& codec);
 
 // NHWC floats -> a [n, 3, side, side] tensor in channels-last layout, without a copy.
 torch::Tensor InputTensor(const float* nhwc, int n, int side);

@@ -40,6 +40,17 @@ Config Config::Defaults() {
   return c;
 }
 
+Config Config::With(const std::vector<std::string>& overrides) const {
+  Config c = *this;
+  c.root_ = YAML::Clone(root_);
+  for (const std::string& o : overrides) {
+    const size_t eq = o.find('=');
+    if (eq == std::string::npos || eq == 0) throw ConfigError("--set " + o + ": expected key=value");
+    c.Set(o.substr(0, eq), o.substr(eq + 1));
+  }
+  return c;
+}
+
 Config Config::Load(const std::string& path, const std::vector<std::string>& overrides) {
   Config c = Defaults();
   if (!path.empty()) {
@@ -50,12 +61,7 @@ Config Config::Load(const std::string& path, const std::vector<std::string>& ove
     text << in.rdbuf();
     c = FromYaml(text.str(), path);
   }
-  for (const std::string& o : overrides) {
-    const size_t eq = o.find('=');
-    if (eq == std::string::npos || eq == 0)
-      throw ConfigError("--set " + o + ": expected key=value");
-    c.Set(o.substr(0, eq), o.substr(eq + 1));
-  }
+  c = c.With(overrides);
   c.ApplyTaskDefaults();
   return c;
 }

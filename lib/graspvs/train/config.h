@@ -29,6 +29,10 @@ class Config {
   // in errors.
   static Config FromYaml(const std::string& yaml, const std::string& origin);
 
+  // A deep copy with `key=value` overrides applied, as --set applies them (Config copies share
+  // their YAML tree; this one does not).
+  Config With(const std::vector<std::string>& overrides) const;
+
   // Typed read of a dotted key ("train.batch_size"); a value of the wrong type is a ConfigError
   // naming where it was set.
   template <typename T>

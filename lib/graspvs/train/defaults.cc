@@ -22,6 +22,7 @@ crop:
 model:
   name: grasp_cnn           # grasp_cnn | vs1 | vs2 | vs3 | vs4 (a VS model trains on a VS dataset)
   dropout: 0.5
+  angle: theta              # grasp CNN: theta (the paper's 5 outputs) | sincos (cos 2t, sin 2t: 6)
   width: 640                # VS models: input size; views are resized to it (INTER_AREA)
   height: 360
   linear_scale: 100         # VS network output per m/s of the label: outputs in cm/s
@@ -44,6 +45,16 @@ train:
   checkpoint_every: 0       # steps between checkpoints/last.pt besides each epoch end (0: off)
   loss: mse                 # VS models: mse (the paper) | relative: each pair's squared error
   loss_floor: 0.3           # over |label|^2 + loss_floor^2 (labels in cm/s, deg/s)
+  target: fixed             # grasp CNN: fixed (the paper: one positive drawn per instance, kept) |
+                            # nearest (the positive nearest the prediction: a min over the image's)
+augment:                    # grasp CNN training crops (data/augment.h); these values: off (the paper)
+  rotation_deg: 0           # rotation uniform in [-r, r] deg (180: any angle)
+  scale_min: 1.0            # content scale uniform in [scale_min, scale_max]
+  scale_max: 1.0
+  flip: false               # mirror left-right with probability 1/2
+  brightness: 0             # offset uniform in [-b, b] * 255
+  contrast: 0               # gain about the mean uniform in [1 - c, 1 + c]
+  saturation: 0             # colour about the grey uniform in [1 - s, 1 + s]
 # The VS dataset generator (graspvs vs-dataset make): real photos laid on the table (z = 0)
 # and seen by a simulated eye-in-hand camera. `kind:path`, kind single | multiple | book | glossy.
 scenes:

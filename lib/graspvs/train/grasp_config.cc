@@ -81,13 +81,26 @@ GraspTrainConfig ReadGraspConfig(const Config& c) {
   g.model.name = c.Get<std::string>("model.name");
   g.model.dropout = c.Get<double>("model.dropout");
   g.model.input_size = g.crop.out_size;
+  g.model.angle = c.Get<std::string>("model.angle");
   c.Check(g.model.Validate());
+  g.codec = {static_cast<double>(g.crop.out_size), GraspAngleFromString(g.model.angle)};
+
+  g.augment.rotation_deg = c.Get<double>("augment.rotation_deg");
+  g.augment.scale_min = c.Get<double>("augment.scale_min");
+  g.augment.scale_max = c.Get<double>("augment.scale_max");
+  g.augment.flip = c.Get<bool>("augment.flip");
+  g.augment.brightness = c.Get<double>("augment.brightness");
+  g.augment.contrast = c.Get<double>("augment.contrast");
+  g.augment.saturation = c.Get<double>("augment.saturation");
+  c.Check(g.augment.Validate());
 
   g.optim = ReadOptimOptions(c);
 
   g.train = ReadTrainOptions(c);
   if (c.Get<std::string>("train.loss") != "mse")
     throw c.Invalid("train.loss", "must be mse for the grasp CNN (relative is for VS models)");
+  g.target = c.Get<std::string>("train.target");
+  if (g.target != "fixed" && g.target != "nearest") throw c.Invalid("train.target", "must be fixed or nearest");
 
   g.eval.rule.max_angle_deg = c.Get<double>("eval.max_angle_deg");
   g.eval.rule.min_jaccard = c.Get<double>("eval.min_jaccard");

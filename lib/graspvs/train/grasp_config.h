@@ -4,7 +4,9 @@
 #include <cstdint>
 #include <string>
 
+#include "graspvs/data/augment.h"
 #include "graspvs/data/crops.h"
+#include "graspvs/data/grasp_codec.h"
 #include "graspvs/data/splits.h"
 #include "graspvs/geometry/rectangle.h"
 #include "graspvs/models/options.h"
@@ -41,9 +43,12 @@ struct GraspTrainConfig {
   std::string split_file;
   SplitOptions split;
   CropOptions crop;
+  AugmentOptions augment;
   ModelOptions model;
+  GraspTargetCodec codec;  // from model.angle and crop.out_size
   OptimOptions optim;
   TrainOptions train;
+  std::string target = "fixed";  // train.target: fixed | nearest
   EvalOptions eval;
 };
 

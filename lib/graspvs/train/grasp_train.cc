@@ -17,6 +17,7 @@
 #include "graspvs/serve/grasp_predictor_impl.h"
 #include "graspvs/train/checkpoint.h"
 #include "graspvs/train/grasp_config.h"
+#include "graspvs/train/grasp_loss.h"
 #include "graspvs/train/run.h"
 #include "graspvs/train/trainer.h"
 
@@ -49,22 +50,34 @@ class GraspTask : public TrainTask {
     Rng rng(cfg_.seed * 0x9E3779B97F4A7C15ull + static_cast<uint64_t>(epoch) + 1);
     rng.Shuffle(order);  // a function of (seed, epoch) only: resume sees the same order
     prefetch_.reset();
+    GraspSampling sampling;
+    sampling.crop = cfg_.crop;
+    sampling.augment = cfg_.augment;
+    sampling.codec = cfg_.codec;
+    sampling.epoch = epoch;
+    sampling.all_targets = cfg_.target == "nearest";
     prefetch_ = std::make_unique<GraspBatchPrefetcher>(ds_, cache_, train_index_, std::move(order),
-                                                       cfg_.train.batch_size, cfg_.crop,
+                                                       cfg_.train.batch_size, sampling,
                                                        cfg_.train.loader_workers, first_batch);
   }
   bool NextLoss(torch::Tensor* loss, int* batch_size) override {
     if (!prefetch_->Next(&current_)) return false;  // current_ backs the input until next call
     const torch::Tensor x = InputTensor(current_.images.data(), current_.size, current_.side);
-    const torch::Tensor y = torch::from_blob(current_.targets.data(), {current_.size, 5});
-    *loss = torch::mse_loss(model_->forward(x), y);
+    const torch::Tensor pred = model_->forward(x);
+    if (current_.max_targets > 0) {  // train.target nearest: the positive the net is closest to
+      const torch::Tensor all = torch::from_blob(current_.all_targets.data(),
+                                                 {current_.size, current_.max_targets, current_.dims});
+      *loss = NearestTargetLoss(pred, all);
+    } else {
+      *loss = torch::mse_loss(pred, torch::from_blob(current_.targets.data(), {current_.size, current_.dims}));
+    }
     *batch_size = current_.size;
     return true;
   }
   double LastDataWaitSeconds() const override { return prefetch_ ? prefetch_->LastWaitSeconds() : 0; }
   nlohmann::json Validate() override {
     if (val_index_.empty()) return {{"val_loss", nullptr}, {"score", 0.0}};
-    GraspPredictor p = PlainPredictor(model_, cfg_.crop);
+    GraspPredictor p = PlainPredictor(model_, cfg_.crop, cfg_.codec);
     const CropScore s = ScoreCrops(p, ds_, cache_, val_index_, cfg_.eval.rule);
     // Best checkpoint: highest accuracy; the loss breaks ties.
     return {{"val_loss", s.loss}, {"val_accuracy", s.accuracy}, {"score", s.accuracy - 1e-6 * s.loss}};
@@ -84,7 +97,7 @@ nlohmann::json Run(const Config& cfg, const std::string& run_dir, bool resume) {
   const auto t0 = std::chrono::steady_clock::now();
   const GraspTrainConfig g = ReadGraspConfig(cfg);
   const std::string splits_path = run_dir + "/splits.json";
-  LogToFile(run_dir + "/train.log");
+  const LogFile log(run_dir + "/train.log");
   spdlog::info("{} {} (config {})", resume ? "resuming" : "training", run_dir,
                cfg.source().empty() ? "defaults" : cfg.source());
 

@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include "graspvs/common/error.h"
@@ -15,10 +16,18 @@ namespace fs = std::filesystem;
 
 namespace graspvs {
 
-void LogToFile(const std::string& path) {
+LogFile::LogFile(const std::string& path) {
   auto sink = std::make_shared<spdlog::sinks::basic_file_sink_mt>(path);
   sink->set_pattern("[%Y-%m-%d %H:%M:%S] %l: %v");
   spdlog::default_logger()->sinks().push_back(sink);
+  sink_ = sink;
+}
+
+LogFile::~LogFile() {
+  auto& sinks = spdlog::default_logger()->sinks();
+  sinks.erase(std::remove(sinks.begin(), sinks.end(),
+                          std::static_pointer_cast<spdlog::sinks::sink>(sink_)),
+              sinks.end());
 }
 
 std::unique_ptr<torch::optim::Optimizer> MakeOptimizer(const OptimOptions& o, torch::nn::Module& m) {

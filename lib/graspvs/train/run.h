@@ -17,7 +17,18 @@
 
 namespace graspvs {
 
-void LogToFile(const std::string& path);
+// Copies the log to `path` while it lives (a cv run trains several folds in one process: each
+// fold's train.log gets its own lines only).
+class LogFile {
+ public:
+  explicit LogFile(const std::string& path);
+  ~LogFile();
+  LogFile(const LogFile&) = delete;
+  LogFile& operator=(const LogFile&) = delete;
+
+ private:
+  std::shared_ptr<void> sink_;
+};
 
 std::unique_ptr<torch::optim::Optimizer> MakeOptimizer(const OptimOptions& o, torch::nn::Module& m);
 

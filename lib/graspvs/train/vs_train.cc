@@ -82,7 +82,7 @@ class VsTask : public TrainTask {
 nlohmann::json Run(const Config& cfg, const std::string& run_dir, bool resume) {
   const auto t0 = std::chrono::steady_clock::now();
   const VsTrainConfig v = ReadVsTrainConfig(cfg);
-  LogToFile(run_dir + "/train.log");
+  const LogFile log(run_dir + "/train.log");
   spdlog::info("{} {} (config {}, model {})", resume ? "resuming" : "training", run_dir,
                cfg.source().empty() ? "defaults" : cfg.source(), v.model_name);
   const VsData data = LoadVsData(cfg);

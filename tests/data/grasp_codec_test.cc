@@ -1,8 +1,10 @@
-#include "graspvs/models/grasp_codec.h"
+#include "graspvs/data/grasp_codec.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+
+#include "graspvs/common/error.h"
 
 namespace graspvs {
 namespace {
@@ -37,6 +39,26 @@ TEST(GraspCodec, WrapsTheHalfTurn) {
   EXPECT_NEAR(a[4], b[4], 1e-6);
   EXPECT_GE(a[4], -1.0f);
   EXPECT_LT(a[4], 1.0f);
+}
+
+TEST(GraspCodec, SinCosIsContinuousOverTheHalfTurn) {
+  const GraspTargetCodec codec{224, GraspAngle::kSinCos};
+  EXPECT_EQ(codec.Dims(), 6);
+  const auto t = codec.Encode({112, 112, 40, 20, kPi / 6});
+  EXPECT_NEAR(t[4], 0.5, 1e-6);               // cos 60 deg
+  EXPECT_NEAR(t[5], std::sqrt(3.0) / 2, 1e-6);  // sin 60 deg
+  EXPECT_NEAR(codec.Decode(t.data()).theta, kPi / 6, 1e-6);
+  // +89 and -89 degrees are 2 degrees apart as grasps, and so are their targets (the theta
+  // encoding puts them at opposite ends of its range).
+  const double d = kPi / 180;
+  const auto a = codec.Encode({100, 100, 40, 20, 89 * d}), b = codec.Encode({100, 100, 40, 20, -89 * d});
+  EXPECT_NEAR(std::hypot(a[4] - b[4], a[5] - b[5]), 2 * std::sin(2 * d), 1e-5);
+  const GraspTargetCodec paper{224};
+  EXPECT_GT(std::fabs(paper.Encode({100, 100, 40, 20, 89 * d})[4] - paper.Encode({100, 100, 40, 20, -89 * d})[4]), 1.9);
+  // The decoded angle reads modulo 180 degrees.
+  const double back = codec.Decode(b.data()).theta;
+  EXPECT_NEAR(std::remainder(back - (-89 * d), kPi), 0, 1e-6);
+  EXPECT_THROW(GraspAngleFromString("degrees"), OptionError);
 }
 
 }  // namespace

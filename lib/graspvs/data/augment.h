@@ -1,0 +1,44 @@
+// Augmentation beyond the paper's sliding crops, for a small dataset: each training instance is
+// seen, every epoch, under a fresh random rotation (any angle), scale, mirror and photometric
+// change. The image and all its labelled rectangles go through one affine map, and the map is
+// shifted (and, if need be, shrunk) so that every positive rectangle stays inside the crop.
+// Draws are a function of (seed, epoch, instance), so a resumed run sees the same crops.
+// No LibTorch.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "graspvs/data/cornell.h"
+#include "graspvs/data/crops.h"
+
+namespace cv {
+class Mat;
+}
+
+namespace graspvs {
+
+struct AugmentOptions {
+  double rotation_deg = 0;  // rotation uniform in [-r, r] degrees (180: any angle)
+  double scale_min = 1;     // content scale uniform in [scale_min, scale_max]
+  double scale_max = 1;
+  bool flip = false;        // mirror left-right with probability 1/2
+  double brightness = 0;    // offset uniform in [-b, b] * 255
+  double contrast = 0;      // gain about the crop's mean uniform in [1 - c, 1 + c]
+  double saturation = 0;    // colour about the grey uniform in [1 - s, 1 + s]
+
+  bool Geometric() const { return rotation_deg != 0 || scale_min != 1 || scale_max != 1 || flip; }
+  bool Photometric() const { return brightness != 0 || contrast != 0 || saturation != 0; }
+  bool Enabled() const { return Geometric() || Photometric(); }
+  std::string Validate() const;  // empty when valid, else "augment.<key> ..."
+};
+
+// The out_size x out_size input of `instance` under this draw, and every positive rectangle of
+// its image in input pixels (`labels`, in the image's order: the instance's target is
+// labels[instance.target]). With augmentation off it is MakeCrop and CropLabels exactly.
+cv::Mat AugmentedCrop(const cv::Mat& image, const CornellImage& im, const CropInstance& instance,
+                      const CropOptions& crop, const AugmentOptions& augment, uint64_t draw_seed,
+                      std::vector<Corners>* labels);
+
+}  // namespace graspvs

@@ -1,0 +1,218 @@
+#include "graspvs/train/cv.h"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <opencv2/imgproc.hpp>
+
+#include "graspvs/common/error.h"
+#include "graspvs/data/cornell.h"
+#include "graspvs/data/grasp_batches.h"
+#include "graspvs/data/splits.h"
+#include "graspvs/data/summary.h"
+#include "graspvs/eval/grasp_eval.h"
+#include "graspvs/eval/overlay.h"
+#include "graspvs/eval/stats.h"
+#include "graspvs/serve/grasp_predictor.h"
+#include "graspvs/train/grasp_config.h"
+#include "graspvs/train/grasp_train.h"
+#include "graspvs/train/vs_config.h"
+
+namespace fs = std::filesystem;
+
+namespace graspvs {
+
+std::string CvOptions::Validate() const {
+  if (folds_file.empty() && folds < 2) return "--folds must be >= 2";
+  if (split != "ow" && split != "iw") return "--split must be ow or iw";
+  return "";
+}
+
+namespace {
+
+void WriteJson(const nlohmann::json& j, const std::string& path) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    out << j.dump(1) << '\n';
+    if (!out) throw Error("cannot write " + tmp);
+  }
+  fs::rename(tmp, path);
+}
+
+nlohmann::json ReadJson(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw Error("cannot read " + path);
+  const auto j = nlohmann::json::parse(in, nullptr, false);
+  if (j.is_discarded()) throw ParseError(path, 0, "not JSON");
+  return j;
+}
+
+std::string FoldDir(const std::string& out, int k) { return out + "/fold_" + std::to_string(k); }
+
+// Trains fold k (or resumes it) and scores its images; the score is written last, so a fold
+// with a score.json is done.
+nlohmann::json RunFold(const Config& cfg, const GraspTrainConfig& g, const CornellDataset& ds,
+                       const ImageCache& cache, const Folds& folds, int k, const std::string& out) {
+  const std::string dir = FoldDir(out, k), score_path = dir + "/score.json";
+  if (fs::exists(score_path)) return ReadJson(score_path);
+  const auto t0 = std::chrono::steady_clock::now();
+  nlohmann::json trained;
+  bool resumed = false;
+  if (fs::exists(dir + "/checkpoints/last.pt")) {
+    spdlog::info("cv: fold {}/{}: resuming {}", k + 1, folds.size(), dir);
+    trained = ResumeGrasp(dir, {});
+    resumed = true;
+  } else {
+    std::error_code ec;
+    fs::remove_all(dir, ec);  // a fold killed before its first checkpoint starts over
+    const std::string splits_path = out + "/fold_" + std::to_string(k) + ".splits.json";
+    WriteSplits(FoldSplits(ds, folds, k, g.split.val), splits_path);
+    const Config fold_cfg =
+        cfg.With({"data.split_file=" + splits_path, "data.split=" + ToString(folds.mode)});
+    spdlog::info("cv: fold {}/{}: training on the other folds ({} test images)", k + 1, folds.size(),
+                 folds.images[k].size());
+    trained = TrainGrasp(fold_cfg, dir);
+  }
+  const double train_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  GraspPredictor predictor = GraspPredictor::FromCheckpoint(dir);
+  const std::vector<int> indices = ImageIndices(ds, folds.images[k]);
+  const std::vector<ImageScore> scores = ScoreImages(predictor, ds, cache, indices, g.eval.rule);
+  nlohmann::json images = nlohmann::json::array();
+  int correct = 0;
+  for (const ImageScore& s : scores) {
+    const CornellImage& im = ds.images[s.image];
+    correct += s.match.success;
+    images.push_back({{"id", im.id}, {"object", im.object_id}, {"category", im.category},
+                      {"success", s.match.success}, {"best_jaccard", s.match.best_jaccard},
+                      {"rect", {{"x", s.pred.x}, {"y", s.pred.y}, {"w", s.pred.w}, {"h", s.pred.h},
+                                {"theta_deg", s.pred.theta * 180.0 / M_PI}}}});
+  }
+  const nlohmann::json score = {{"fold", k},
+                                {"images", scores.size()},
+                                {"correct", correct},
+                                {"accuracy", scores.empty() ? 0.0 : double(correct) / scores.size()},
+                                {"train_seconds", train_seconds},
+                                {"resumed", resumed},
+                                {"steps", trained.value("steps", 0)},
+                                {"per_image", images}};
+  WriteJson(score, score_path);
+  spdlog::info("cv: fold {}/{}: {}/{} images correct ({:.0f} s of training)", k + 1, folds.size(),
+               correct, scores.size(), train_seconds);
+  return score;
+}
+
+nlohmann::json Run(const Config& cfg, const CvOptions& o, const std::string& out, bool resume) {
+  const GraspTrainConfig g = ReadGraspConfig(cfg);
+  const CornellDataset ds = LoadCornell(g.data_root);
+  const std::string folds_path = out + "/folds.json";
+  Folds folds;
+  if (resume)
+    folds = ReadFolds(folds_path, ds);
+  else if (!o.folds_file.empty())
+    folds = ReadFolds(o.folds_file, ds);
+  else
+    folds = MakeFolds(ds, SplitModeFromString(o.split), o.folds, g.seed);
+  // Every fold's split is checked before any training (a carve-out that leaves nothing to train).
+  for (int k = 0; k < folds.size(); ++k) FoldSplits(ds, folds, k, g.split.val);
+  if (!resume) {
+    fs::create_directories(out);
+    cfg.Write(out + "/config.yaml");
+    std::ofstream(out + "/cv.yaml") << "folds: " << folds.size() << "\nsplit: " << ToString(folds.mode) << "\n";
+    WriteFolds(folds, folds_path);
+  }
+  const ImageCache cache(ds);
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<nlohmann::json> fold_scores;
+  for (int k = 0; k < folds.size(); ++k) {
+    fold_scores.push_back(RunFold(cfg, g, ds, cache, folds, k, out));
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const int left = folds.size() - k - 1;
+    if (left > 0)
+      spdlog::info("cv: {} of {} folds done; about {:.0f} min left", k + 1, folds.size(),
+                   elapsed / (k + 1) * left / 60.0);
+  }
+
+  // Aggregate: per object, per fold, the interval, and the montage of every image.
+  int images = 0, correct = 0;
+  double train_seconds = 0;
+  std::map<int, std::pair<int, int>> per_object;  // object -> (images, correct)
+  std::map<int, std::string> category;
+  std::map<int, ImageScore> by_index;  // image index -> score, for the montage in id order
+  nlohmann::json per_fold = nlohmann::json::array();
+  for (const auto& f : fold_scores) {
+    images += f["images"].get<int>();
+    correct += f["correct"].get<int>();
+    train_seconds += f["train_seconds"].get<double>();
+    per_fold.push_back({{"fold", f["fold"]}, {"images", f["images"]}, {"correct", f["correct"]},
+                        {"accuracy", f["accuracy"]}, {"train_seconds", f["train_seconds"]}});
+    for (const auto& im : f["per_image"]) {
+      auto& [n, c] = per_object[im["object"].get<int>()];
+      ++n;
+      c += im["success"].get<bool>();
+      category[im["object"].get<int>()] = im["category"].get<std::string>();
+      ImageScore s;
+      s.image = ds.IndexOf(im["id"].get<int>());
+      const auto& r = im["rect"];
+      s.pred = {r["x"].get<double>(), r["y"].get<double>(), r["w"].get<double>(), r["h"].get<double>(),
+                r["theta_deg"].get<double>() * M_PI / 180.0};
+      s.match.success = im["success"].get<bool>();
+      s.match.best_jaccard = im["best_jaccard"].get<double>();
+      by_index[s.image] = s;
+    }
+  }
+  if (images != static_cast<int>(ds.images.size()))
+    throw Error(out + ": the folds scored " + std::to_string(images) + " images of " +
+                std::to_string(ds.images.size()));
+  const auto [lo, hi] = WilsonInterval(correct, images);
+  nlohmann::json objects = nlohmann::json::array();
+  std::ofstream csv(out + "/per_object.csv");
+  csv << "object,category,images,correct\n";
+  for (const auto& [obj, nc] : per_object) {
+    objects.push_back({{"object", obj}, {"category", category[obj]}, {"images", nc.first}, {"correct", nc.second}});
+    csv << obj << ',' << category[obj] << ',' << nc.first << ',' << nc.second << '\n';
+  }
+  std::vector<cv::Mat> tiles;
+  for (const auto& [index, s] : by_index) {
+    cv::Mat small;
+    cv::resize(ImageOverlay(ds, cache, s), small, {320, 240}, 0, 0, cv::INTER_AREA);
+    tiles.push_back(small);
+  }
+  WriteImage(out + "/montage.png", Montage(tiles, 8));
+  const nlohmann::json result = {{"split", ToString(folds.mode)},
+                                 {"folds", folds.size()},
+                                 {"images", images},
+                                 {"correct", correct},
+                                 {"accuracy", double(correct) / images},
+                                 {"ci95", {lo, hi}},
+                                 {"per_object", objects},
+                                 {"per_fold", per_fold},
+                                 {"train_seconds", train_seconds},
+                                 {"out", out}};
+  WriteJson(result, out + "/cv.json");
+  return result;
+}
+
+}  // namespace
+
+nlohmann::json CrossValidate(const Config& cfg, const CvOptions& o, const std::string& out) {
+  cfg.Check(o.Validate());
+  if (IsVsConfig(cfg)) throw OptionError("cv cross-validates the grasp CNN; model.name is a VS model");
+  if (fs::exists(out) && !fs::is_empty(out))
+    throw Error(out + " is not empty: resume a cv run there with --resume " + out + " or choose another --out");
+  return Run(cfg, o, out, false);
+}
+
+nlohmann::json ResumeCrossValidation(const std::string& out) {
+  if (!fs::exists(out + "/folds.json") || !fs::exists(out + "/config.yaml"))
+    throw Error(out + ": not a cv folder (no folds.json and config.yaml)");
+  return Run(Config::Load(out + "/config.yaml"), CvOptions{}, out, true);
+}
+
+}  // namespace graspvs

@@ -1,0 +1,33 @@
+// Cross-validation of the grasp recipe: the honest whole-image number on objects (or images) a
+// model never saw. K folds of the Cornell folder's objects (z.txt) or images; for each fold a
+// model trains on the others (the config's validation carve-out taken from them) and every image
+// of the fold is scored whole, through predict's window rule, by the Cornell rule. Every image is
+// scored exactly once, by a model that never saw its object (OW) or itself (IW).
+// Torch-free header.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "graspvs/train/config.h"
+
+namespace graspvs {
+
+struct CvOptions {
+  int folds = 5;
+  std::string split = "ow";  // ow: folds of objects | iw: folds of images
+  std::string folds_file;    // reuse a folds.json (then folds and split come from it)
+
+  std::string Validate() const;
+};
+
+// Folder: config.yaml (resolved, as a run's), cv.yaml (the cv options), folds.json,
+// fold_<k>/ (a run folder per fold, plus score.json once the fold is scored), cv.json,
+// per_object.csv, montage.png (every image: labels blue, prediction red). A folder that already
+// holds a cv run is refused (resume it).
+nlohmann::json CrossValidate(const Config& cfg, const CvOptions& options, const std::string& out_dir);
+// Continues a killed cv: scored folds are kept, a fold with a checkpoint resumes from it, the
+// rest train from scratch. The result is the one an uninterrupted run gives.
+nlohmann::json ResumeCrossValidation(const std::string& out_dir);
+
+}  // namespace graspvs
