@@ -16,6 +16,8 @@ add_executable(graspvs_core_tests
   apps/cli_test.cc
   train/config_test.cc
   data/grasp_codec_test.cc
+  data/augment_test.cc
+  eval/stats_test.cc
   serve/window_test.cc
 )
 target_include_directories(graspvs_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -35,6 +37,8 @@ add_executable(graspvs_torch_tests
   optim/nadam_test.cc
   train/resume_test.cc
   train/vs_train_test.cc
+  train/cv_test.cc
+  train/grasp_loss_test.cc
   serve/grasp_engine_test.cc
   serve/vs_predictor_test.cc
 )

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <map>
 #include <set>
 
 #include "graspvs/common/error.h"
@@ -131,6 +132,101 @@ TEST(Splits, ObjectWiseNeedsAnObjectMap) {
   SplitOptions o;
   o.mode = SplitMode::kObjectWise;
   EXPECT_THROW(MakeSplits(ds, o), DataError);
+}
+
+TEST(Folds, ObjectWiseFoldsPartitionTheImagesAndKeepObjectsWhole) {
+  for (int k : {2, 5, 23}) {
+    const Folds f = MakeFolds(Sample(), SplitMode::kObjectWise, k, 7);
+    ASSERT_EQ(f.size(), k);
+    std::set<int> images;
+    std::map<int, int> fold_of_object;
+    size_t smallest = 1000, largest = 0;
+    for (int i = 0; i < k; ++i) {
+      const auto objects = ObjectsOf(f.images[i]);
+      smallest = std::min(smallest, objects.size());
+      largest = std::max(largest, objects.size());
+      for (int id : f.images[i]) EXPECT_TRUE(images.insert(id).second) << "image " << id << " in two folds";
+      for (int obj : objects)
+        EXPECT_TRUE(fold_of_object.emplace(obj, i).second) << "object " << obj << " in two folds";
+    }
+    EXPECT_EQ(images.size(), 85u);
+    EXPECT_EQ(fold_of_object.size(), 23u);
+    EXPECT_LE(largest - smallest, 1u);  // 23 objects dealt round-robin
+  }
+  // Reproducible from the seed, different under another.
+  EXPECT_EQ(MakeFolds(Sample(), SplitMode::kObjectWise, 5, 7).images,
+            MakeFolds(Sample(), SplitMode::kObjectWise, 5, 7).images);
+  EXPECT_NE(MakeFolds(Sample(), SplitMode::kObjectWise, 5, 8).images,
+            MakeFolds(Sample(), SplitMode::kObjectWise, 5, 7).images);
+  // Image-wise: 85 images into 5 folds of 17.
+  const Folds iw = MakeFolds(Sample(), SplitMode::kImageWise, 5, 7);
+  for (const auto& fold : iw.images) EXPECT_EQ(fold.size(), 17u);
+}
+
+TEST(Folds, FoldSplitsTestTheFoldAndCarveValidationFromTheOthers) {
+  const Folds f = MakeFolds(Sample(), SplitMode::kObjectWise, 5, 3);
+  for (int k = 0; k < 5; ++k) {
+    const Splits s = FoldSplits(Sample(), f, k, 0.05);
+    ExpectPartition(s, 85);
+    EXPECT_EQ(s.test, f.images[k]);
+    const auto tr = ObjectsOf(s.train), va = ObjectsOf(s.val), te = ObjectsOf(s.test);
+    EXPECT_EQ(va.size(), 1u);  // round(0.05 * 23)
+    for (int obj : va) EXPECT_FALSE(tr.count(obj) || te.count(obj));
+    for (int obj : te) EXPECT_FALSE(tr.count(obj));
+  }
+  EXPECT_TRUE(FoldSplits(Sample(), f, 0, 0.0).val.empty());
+  EXPECT_THROW(FoldSplits(Sample(), f, 5, 0.05), OptionError);
+}
+
+TEST(Folds, ClearErrorsBeforeAnyTraining) {
+  auto error_of = [](auto&& f) {
+    try {
+      f();
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(error_of([] { MakeFolds(Sample(), SplitMode::kObjectWise, 24, 0); })
+                .find("--folds 24 is more than the 23 objects"),
+            std::string::npos);
+  EXPECT_NE(error_of([] { MakeFolds(Sample(), SplitMode::kImageWise, 1, 0); }).find("--folds must be >= 2"),
+            std::string::npos);
+  CornellDataset no_map = Sample();
+  for (auto& im : no_map.images) im.object_id = -1;
+  EXPECT_NE(error_of([&] { MakeFolds(no_map, SplitMode::kObjectWise, 5, 0); }).find("need z.txt"), std::string::npos);
+  CornellDataset unlabelled = Sample();
+  unlabelled.images[3].positives.clear();
+  EXPECT_NE(error_of([&] { MakeFolds(unlabelled, SplitMode::kObjectWise, 5, 0); }).find("no positive rectangle"),
+            std::string::npos);
+}
+
+TEST(Folds, FileRoundTripAndValidation) {
+  test::TempDir t;
+  const Folds f = MakeFolds(Sample(), SplitMode::kObjectWise, 4, 9);
+  WriteFolds(f, t / "folds.json");
+  const Folds r = ReadFolds(t / "folds.json", Sample());
+  EXPECT_EQ(r.mode, SplitMode::kObjectWise);
+  EXPECT_EQ(r.seed, 9u);
+  EXPECT_EQ(r.images, f.images);
+  auto error_of = [&](const std::string& content) {
+    t.Write("bad.json", content);
+    try {
+      ReadFolds(t / "bad.json", Sample());
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(error_of("{\"mode\": \"ow\"}").find("not a folds file"), std::string::npos);
+  // Object 0 is images 100 and 101: apart, they break an object-wise fold file.
+  std::string rest;
+  for (int id = 102; id <= 184; ++id) rest += "," + std::to_string(id);
+  EXPECT_NE(error_of("{\"mode\": \"ow\", \"seed\": 0, \"folds\": [[100], [101" + rest + "]]}")
+                .find("object 0 is in folds 0 and 1"),
+            std::string::npos);
+  EXPECT_NE(error_of("{\"mode\": \"iw\", \"seed\": 0, \"folds\": [[100], [101]]}").find("covers 2 of the 85"),
+            std::string::npos);
 }
 
 }  // namespace

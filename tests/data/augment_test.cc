@@ -1,0 +1,184 @@
+#include "graspvs/data/augment.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numeric>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "graspvs/common/rng.h"
+#include "graspvs/data/grasp_batches.h"
+#include "test_util.h"
+
+namespace graspvs {
+namespace {
+
+const CornellDataset& Sample() {
+  static const CornellDataset ds = LoadCornell(test::SampleDir());
+  return ds;
+}
+
+AugmentOptions Full() {
+  AugmentOptions a;
+  a.rotation_deg = 180;
+  a.scale_min = 0.8;
+  a.scale_max = 1.25;
+  a.flip = true;
+  a.brightness = 0.1;
+  a.contrast = 0.2;
+  a.saturation = 0.3;
+  return a;
+}
+
+TEST(Augment, OffIsThePaperCropExactly) {
+  const CropOptions crop;
+  const CornellImage& im = Sample().images[5];
+  const cv::Mat image = cv::imread(im.image_path);
+  std::vector<int> one{5};
+  const auto index = BuildCropIndex(Sample(), one, crop);
+  std::vector<Corners> labels;
+  const cv::Mat a = AugmentedCrop(image, im, index[3], crop, AugmentOptions{}, 42, &labels);
+  EXPECT_EQ(cv::norm(a, MakeCrop(image, index[3], crop), cv::NORM_INF), 0);
+  const auto expected = CropLabels(im, index[3], crop);
+  ASSERT_EQ(labels.size(), expected.size());
+  for (size_t i = 0; i < labels.size(); ++i)
+    for (int j = 0; j < 4; ++j) EXPECT_EQ(labels[i][j].x, expected[i][j].x);
+}
+
+TEST(Augment, EveryPositiveStaysInsideTheCropUnderAnyDraw) {
+  const CropOptions crop;
+  std::vector<int> all(Sample().images.size());
+  std::iota(all.begin(), all.end(), 0);
+  CropOptions coarse = crop;
+  coarse.stride = 60;
+  const auto index = BuildCropIndex(Sample(), all, coarse);
+  const AugmentOptions a = Full();
+  ImageCache cache(Sample());
+  std::vector<Corners> labels;
+  double max_rotation_seen = 0;
+  for (size_t i = 0; i < index.size(); ++i) {
+    const CropInstance& in = index[i];
+    const CornellImage& im = Sample().images[in.image];
+    const cv::Mat out = AugmentedCrop(cache.Get(in.image), im, in, crop, a, Rng::Derive(1, i), &labels);
+    ASSERT_EQ(out.rows, crop.out_size);
+    ASSERT_EQ(out.cols, crop.out_size);
+    ASSERT_EQ(labels.size(), im.positives.size());
+    for (const auto& c : labels)
+      for (const auto& p : c) {
+        ASSERT_GE(p.x, 0) << "pcd" << im.id;
+        ASSERT_GE(p.y, 0);
+        ASSERT_LE(p.x, crop.out_size);
+        ASSERT_LE(p.y, crop.out_size);
+      }
+    // Rectangles keep their shape: the map is a similarity (side ratio kept, angles kept).
+    const GraspRect before = FromCorners(im.positives[0]), after = FromCorners(labels[0]);
+    EXPECT_NEAR(after.w / after.h, before.w / before.h, 1e-6);
+    max_rotation_seen = std::max(max_rotation_seen, std::fabs(std::remainder(after.theta - before.theta, M_PI)));
+  }
+  EXPECT_GT(max_rotation_seen, 1.2);  // draws span the half-turn
+}
+
+// The content moves with the labels: a bright square drawn at a rectangle's centre is found at
+// the mapped rectangle's centre in the augmented crop.
+TEST(Augment, ImageAndLabelsGoThroughOneMap) {
+  CornellImage im = Sample().images[0];
+  cv::Mat image(480, 640, CV_8UC3, cv::Scalar(40, 40, 40));
+  const GraspRect r = FromCorners(im.positives[0]);
+  cv::rectangle(image, cv::Rect(static_cast<int>(r.x) - 3, static_cast<int>(r.y) - 3, 7, 7),
+                cv::Scalar(255, 255, 255), cv::FILLED);
+  const CropOptions crop;
+  CropInstance in;
+  const OffsetRange range = FeasibleOffsets(im, crop);
+  in.ox = (range.x_lo + range.x_hi) / 2;
+  in.oy = (range.y_lo + range.y_hi) / 2;
+  AugmentOptions a = Full();
+  a.brightness = a.contrast = a.saturation = 0;
+  std::vector<Corners> labels;
+  for (uint64_t seed = 0; seed < 20; ++seed) {
+    const cv::Mat out = AugmentedCrop(image, im, in, crop, a, seed, &labels);
+    const GraspRect m = FromCorners(labels[0]);
+    const cv::Vec3b px = out.at<cv::Vec3b>(static_cast<int>(std::lround(m.y)), static_cast<int>(std::lround(m.x)));
+    EXPECT_GT(px[0], 200) << "seed " << seed << " at " << m.x << "," << m.y;
+  }
+}
+
+TEST(Augment, DrawsAreAFunctionOfTheSeed) {
+  const CornellImage& im = Sample().images[10];
+  const cv::Mat image = cv::imread(im.image_path);
+  const CropOptions crop;
+  std::vector<int> one{10};
+  const CropInstance in = BuildCropIndex(Sample(), one, crop)[0];
+  std::vector<Corners> la, lb, lc;
+  const cv::Mat a = AugmentedCrop(image, im, in, crop, Full(), 5, &la);
+  const cv::Mat b = AugmentedCrop(image, im, in, crop, Full(), 5, &lb);
+  const cv::Mat c = AugmentedCrop(image, im, in, crop, Full(), 6, &lc);
+  EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0);
+  EXPECT_EQ(la[0][0].x, lb[0][0].x);
+  EXPECT_GT(cv::norm(a, c, cv::NORM_INF), 0);
+}
+
+TEST(Augment, PhotometricChangesPixelsNotLabels) {
+  const CornellImage& im = Sample().images[10];
+  const cv::Mat image = cv::imread(im.image_path);
+  const CropOptions crop;
+  std::vector<int> one{10};
+  const CropInstance in = BuildCropIndex(Sample(), one, crop)[0];
+  AugmentOptions a;
+  a.brightness = 0.2;
+  a.contrast = 0.3;
+  std::vector<Corners> labels;
+  const cv::Mat out = AugmentedCrop(image, im, in, crop, a, 3, &labels);
+  EXPECT_GT(cv::norm(out, MakeCrop(image, in, crop), cv::NORM_L1) / out.total(), 3.0);
+  EXPECT_EQ(labels[0][2].y, CropLabels(im, in, crop)[0][2].y);
+}
+
+TEST(Augment, OptionsValidate) {
+  AugmentOptions a;
+  EXPECT_EQ(a.Validate(), "");
+  EXPECT_FALSE(a.Enabled());
+  a.rotation_deg = 190;
+  EXPECT_EQ(a.Validate(), "augment.rotation_deg must be in [0, 180]");
+  a = {};
+  a.scale_min = 1.2;
+  EXPECT_EQ(a.Validate(), "augment.scale_min must be > 0 and <= augment.scale_max <= 4");
+  a = {};
+  a.contrast = 1.5;
+  EXPECT_EQ(a.Validate(), "augment.contrast must be in [0, 1)");
+}
+
+// The batch carries every positive for the nearest-target loss, padded by the first.
+TEST(GraspBatches, AllTargetsHoldEveryPositive) {
+  std::vector<int> all(Sample().images.size());
+  std::iota(all.begin(), all.end(), 0);
+  GraspSampling g;
+  g.crop.stride = 80;
+  g.all_targets = true;
+  g.codec.angle = GraspAngle::kSinCos;
+  const auto index = BuildCropIndex(Sample(), all, g.crop);
+  std::vector<int64_t> order(index.size());
+  std::iota(order.begin(), order.end(), 0);
+  ImageCache cache(Sample());
+  GraspBatch b;
+  FillGraspBatch(Sample(), cache, index, order, 0, 16, g, &b);
+  ASSERT_EQ(b.dims, 6);
+  size_t most = 0;
+  for (int i = 0; i < b.size; ++i) most = std::max(most, Sample().images[index[i].image].positives.size());
+  ASSERT_EQ(b.max_targets, static_cast<int>(most));
+  for (int i = 0; i < b.size; ++i) {
+    const CornellImage& im = Sample().images[index[b.instances[i]].image];
+    const auto labels = CropLabels(im, index[b.instances[i]], g.crop);
+    for (int j = 0; j < b.max_targets; ++j) {
+      const auto t = g.codec.Encode(FromCorners(labels[j < static_cast<int>(labels.size()) ? j : 0]));
+      for (int d = 0; d < 6; ++d)
+        ASSERT_FLOAT_EQ(b.all_targets[(static_cast<size_t>(i) * b.max_targets + j) * 6 + d], t[d]);
+    }
+    // The drawn target is one of them.
+    const auto t = g.codec.Encode(FromCorners(labels[index[b.instances[i]].target]));
+    for (int d = 0; d < 6; ++d) ASSERT_FLOAT_EQ(b.targets[i * 6 + d], t[d]);
+  }
+}
+
+}  // namespace
+}  // namespace graspvs

@@ -1,0 +1,28 @@
+#include "graspvs/eval/stats.h"
+
+#include <gtest/gtest.h>
+
+namespace graspvs {
+namespace {
+
+// Hand values: centre (p + z^2/2n) / (1 + z^2/n), half-width z / (1 + z^2/n) sqrt(p(1-p)/n + z^2/4n^2).
+TEST(Wilson, HandValues) {
+  auto [lo, hi] = WilsonInterval(5, 10);
+  EXPECT_NEAR(lo, 0.236593, 1e-5);
+  EXPECT_NEAR(hi, 0.763407, 1e-5);
+  std::tie(lo, hi) = WilsonInterval(0, 10);  // never below 0, not the normal approximation's [0, 0]
+  EXPECT_NEAR(lo, 0.0, 1e-12);
+  EXPECT_NEAR(hi, 0.277533, 1e-5);
+  std::tie(lo, hi) = WilsonInterval(85, 85);
+  EXPECT_NEAR(lo, 0.956761, 1e-5);
+  EXPECT_NEAR(hi, 1.0, 1e-12);
+  std::tie(lo, hi) = WilsonInterval(68, 85);  // 80 %
+  EXPECT_NEAR(lo, 0.703, 1e-3);
+  EXPECT_NEAR(hi, 0.871, 1e-3);
+  std::tie(lo, hi) = WilsonInterval(0, 0);
+  EXPECT_EQ(lo, 0.0);
+  EXPECT_EQ(hi, 1.0);
+}
+
+}  // namespace
+}  // namespace graspvs
