@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -67,6 +68,36 @@ TEST_F(Resume, StoppedRunContinuesWithIdenticalLosses) {
   EXPECT_GT(per_epoch, 3);
   EXPECT_TRUE(fs::exists(t / "split/checkpoints/best.pt"));
   EXPECT_TRUE(fs::exists(t / "split/loss.png"));
+}
+
+// optim.lr_schedule cosine: the rate is a function of the step alone, so a stopped run resumes
+// with the same rates and losses; the log holds the rate each step used.
+TEST_F(Resume, CosineScheduleResumesExactly) {
+  test::TempDir t;
+  TrainGrasp(Config::Load("", Tiny("optim.lr_schedule=cosine")), t / "whole");
+  const std::vector<double> ref = Losses(t / "whole");
+  std::vector<std::string> stopped = Tiny("optim.lr_schedule=cosine");
+  stopped.push_back("train.max_steps=3");
+  TrainGrasp(Config::Load("", stopped), t / "split");
+  ResumeGrasp(t / "split", {"train.max_steps=0"});
+  const std::vector<double> got = Losses(t / "split");
+  ASSERT_EQ(got.size(), ref.size());
+  for (size_t i = 0; i < ref.size(); ++i) EXPECT_EQ(got[i], ref[i]) << "step " << i + 1;
+  std::ifstream in(t / "whole/metrics.jsonl");
+  const double total = static_cast<double>(ref.size()), lr = 0.002;
+  int step = 0;
+  for (std::string line; std::getline(in, line);) {
+    const auto j = nlohmann::json::parse(line);
+    if (j["kind"] != "step") continue;
+    EXPECT_NEAR(j["lr"].get<double>(), lr * 0.5 * (1 + std::cos(M_PI * step / total)), 1e-12) << "step " << step + 1;
+    ++step;
+  }
+  EXPECT_EQ(step, static_cast<int>(ref.size()));
+  // Same first step as the constant rate (cos 0 = 1), then apart: the schedule is in force.
+  TrainGrasp(Config::Load("", Tiny()), t / "constant");
+  const std::vector<double> constant = Losses(t / "constant");
+  EXPECT_EQ(constant[0], ref[0]);
+  EXPECT_NE(constant.back(), ref.back());
 }
 
 TEST_F(Resume, SigkilledProcessResumes) {

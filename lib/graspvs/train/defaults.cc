@@ -36,6 +36,7 @@ optim:
   beta2: 0.999
   eps: 1.0e-7
   schedule_decay: 0.004
+  lr_schedule: constant     # constant (the paper) | cosine: lr * (1 + cos(pi step / steps)) / 2
 train:
   epochs: 30
   batch_size: 144

@@ -9,6 +9,7 @@ std::string OptimOptions::Validate() const {
   if (!(beta2 >= 0 && beta2 < 1)) return "optim.beta2 must be in [0, 1)";
   if (!(eps > 0)) return "optim.eps must be > 0";
   if (!(schedule_decay >= 0)) return "optim.schedule_decay must be >= 0";
+  if (lr_schedule != "constant" && lr_schedule != "cosine") return "optim.lr_schedule must be constant or cosine";
   return "";
 }
 
@@ -39,6 +40,7 @@ OptimOptions ReadOptimOptions(const Config& c) {
   o.beta2 = c.Get<double>("optim.beta2");
   o.eps = c.Get<double>("optim.eps");
   o.schedule_decay = c.Get<double>("optim.schedule_decay");
+  o.lr_schedule = c.Get<std::string>("optim.lr_schedule");
   c.Check(o.Validate());
   return o;
 }

@@ -17,6 +17,7 @@ namespace graspvs {
 struct OptimOptions {
   std::string name = "nadam";  // nadam | adam
   double lr = 0.002, beta1 = 0.9, beta2 = 0.999, eps = 1e-7, schedule_decay = 0.004;
+  std::string lr_schedule = "constant";  // constant (the paper) | cosine: lr * (1 + cos(pi s / S)) / 2
   std::string Validate() const;
 };
 

@@ -122,7 +122,7 @@ nlohmann::json Run(const Config& cfg, const std::string& run_dir, bool resume) {
   torch::manual_seed(g.seed);  // weights; dropout draws from the same generator
   GraspTask task(g, ds, cache, splits);
   auto optimizer = MakeOptimizer(g.optim, *task.model());
-  const TrainState s = RunTrainer(task, *optimizer, g.train, cfg, run_dir, resume);
+  const TrainState s = RunTrainer(task, *optimizer, g.optim, g.train, cfg, run_dir, resume);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   spdlog::info("done: {} steps in {:.0f} s; checkpoints in {}/checkpoints", s.step, seconds, run_dir);
   return {{"run", run_dir},     {"steps", s.step},     {"epochs_done", s.epoch},

@@ -133,6 +133,26 @@ class PlotHook : public Hook {
   std::string dir_;
 };
 
+class LrScheduleHook : public Hook {
+ public:
+  LrScheduleHook(double lr, std::string schedule) : lr_(lr), schedule_(std::move(schedule)) {}
+  void BeforeTrain(Trainer& t) override { Set(t); }
+  void AfterStep(Trainer& t) override { Set(t); }
+
+ private:
+  void Set(Trainer& t) {
+    if (schedule_ == "constant") return;  // the optimiser's own (and the checkpoint's) rate
+    const TrainState& s = t.state();
+    // The epochs' schedule; train.max_steps only stops it early (so a stop-and-resume matches).
+    const int64_t total = s.epochs * s.batches_per_epoch;
+    const double f = std::min(1.0, static_cast<double>(s.step) / std::max<int64_t>(total, 1));
+    const double lr = lr_ * 0.5 * (1 + std::cos(M_PI * f));
+    for (auto& g : t.optimizer().param_groups()) g.options().set_lr(lr);
+  }
+  double lr_;
+  std::string schedule_;
+};
+
 std::string Duration(double s) {
   char b[32];
   if (!std::isfinite(s) || s < 0) return "?";
@@ -203,6 +223,9 @@ std::unique_ptr<Hook> MakeMetricsHook(const std::string& run_dir) {
 }
 std::unique_ptr<Hook> MakePlotHook(const std::string& run_dir) {
   return std::make_unique<PlotHook>(run_dir);
+}
+std::unique_ptr<Hook> MakeLrScheduleHook(double lr, const std::string& schedule) {
+  return std::make_unique<LrScheduleHook>(lr, schedule);
 }
 std::unique_ptr<Hook> MakeProgressHook(int every) { return std::make_unique<ProgressHook>(every); }
 

@@ -18,6 +18,10 @@ std::unique_ptr<Hook> MakeCheckpointHook(const std::string& run_dir, const std::
 std::unique_ptr<Hook> MakeMetricsHook(const std::string& run_dir);
 // loss.png: training loss per step and validation loss per epoch, redrawn at each epoch end.
 std::unique_ptr<Hook> MakePlotHook(const std::string& run_dir);
+// Sets the learning rate before every step from the step count alone: lr (constant) or
+// lr * (1 + cos(pi step / steps)) / 2 (cosine, steps = epochs x batches), so a resumed run
+// steps with the same rates as an uninterrupted one.
+std::unique_ptr<Hook> MakeLrScheduleHook(double lr, const std::string& schedule);
 // A progress bar with loss, images/s and ETA on a terminal; plain lines every `every` steps
 // otherwise (a log file, CI).
 std::unique_ptr<Hook> MakeProgressHook(int every);

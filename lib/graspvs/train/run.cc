@@ -66,8 +66,8 @@ Config ResumableConfig(const std::string& run_dir, const std::vector<std::string
   return Config::Load(config, overrides);
 }
 
-TrainState RunTrainer(TrainTask& task, torch::optim::Optimizer& optimizer, const TrainOptions& t,
-                      const Config& cfg, const std::string& run_dir, bool resume) {
+TrainState RunTrainer(TrainTask& task, torch::optim::Optimizer& optimizer, const OptimOptions& o,
+                      const TrainOptions& t, const Config& cfg, const std::string& run_dir, bool resume) {
   Trainer trainer(task, optimizer, t.epochs, t.max_steps);
   if (resume) {
     LoadCheckpoint(run_dir + "/checkpoints/last.pt", *task.model(), &optimizer, &trainer.state());
@@ -75,6 +75,7 @@ TrainState RunTrainer(TrainTask& task, torch::optim::Optimizer& optimizer, const
   }
   trainer.AddHook(MakeMetricsHook(run_dir));
   trainer.AddHook(MakeCheckpointHook(run_dir, cfg.Dump(), t.checkpoint_every));
+  trainer.AddHook(MakeLrScheduleHook(o.lr, o.lr_schedule));  // after the metrics: they log the rate used
   trainer.AddHook(MakePlotHook(run_dir));
   trainer.AddHook(MakeProgressHook(t.log_every));
   trainer.Train();

@@ -42,7 +42,7 @@ Config ResumableConfig(const std::string& run_dir, const std::vector<std::string
 
 // The trainer with the metrics, checkpoint, plot and progress hooks; on resume it first loads
 // checkpoints/last.pt (model, optimiser, counters, RNG). Returns the final state.
-TrainState RunTrainer(TrainTask& task, torch::optim::Optimizer& optimizer, const TrainOptions& t,
-                      const Config& cfg, const std::string& run_dir, bool resume);
+TrainState RunTrainer(TrainTask& task, torch::optim::Optimizer& optimizer, const OptimOptions& o,
+                      const TrainOptions& t, const Config& cfg, const std::string& run_dir, bool resume);
 
 }  // namespace graspvs

@@ -103,7 +103,7 @@ nlohmann::json Run(const Config& cfg, const std::string& run_dir, bool resume) {
   torch::manual_seed(v.seed);  // weights; dropout draws from the same generator
   VsTask task(v, data, cache);
   auto optimizer = MakeOptimizer(v.optim, *task.model());
-  const TrainState s = RunTrainer(task, *optimizer, v.train, cfg, run_dir, resume);
+  const TrainState s = RunTrainer(task, *optimizer, v.optim, v.train, cfg, run_dir, resume);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   spdlog::info("done: {} steps in {:.0f} s; checkpoints in {}/checkpoints", s.step, seconds, run_dir);
   return {{"run", run_dir},     {"steps", s.step}, {"epochs_done", s.epoch},
