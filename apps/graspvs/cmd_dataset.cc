@@ -11,6 +11,8 @@
 #include "graspvs/data/splits.h"
 #include "graspvs/data/summary.h"
 #include "graspvs/eval/overlay.h"
+#include "graspvs/train/config.h"
+#include "graspvs/train/grasp_config.h"
 
 namespace graspvs::app {
 
@@ -23,6 +25,7 @@ struct DatasetArgs {
   CropOptions crops;
   uint64_t seed = 0;
   int preview = 16;
+  std::string augment_config;
   bool json = false;
 };
 
@@ -73,6 +76,8 @@ void RegisterDataset(CLI::App& root) {
   cmd->add_option("--splits", a.splits_file, "reuse this split file instead of making IW and OW");
   cmd->add_option("--out", a.out, "write splits_iw.json, splits_ow.json and crops.png here");
   cmd->add_option("--preview", a.preview, "crops in the preview picture")->capture_default_str();
+  cmd->add_option("--augment-config", a.augment_config,
+                  "also write crops_augmented.png: the preview's crops under this config's augment.*");
   cmd->add_flag("--json", a.json, "print one JSON object");
   cmd->callback([] {
     a.crops.seed = a.seed;
@@ -107,6 +112,12 @@ void RegisterDataset(CLI::App& root) {
         const std::string path = a.out + "/crops.png";
         WriteImage(path, CropPreview(ds, index, a.crops, a.preview, a.seed));
         files["preview"] = path;
+        if (!a.augment_config.empty()) {
+          const GraspTrainConfig g = ReadGraspConfig(Config::Load(a.augment_config));
+          const std::string aug_path = a.out + "/crops_augmented.png";
+          WriteImage(aug_path, CropPreview(ds, index, a.crops, a.preview, a.seed, g.augment));
+          files["preview_augmented"] = aug_path;
+        }
       }
       summary["files"] = files;
     }

@@ -76,8 +76,8 @@ TEST_F(Cv, EveryImageScoredOnceByAModelThatNeverSawItsObject) {
   EXPECT_EQ(object_correct, correct);
   EXPECT_EQ(r["per_object"].size(), 23u);
   const cv::Mat montage = cv::imread(t / "cv/montage.png");
-  EXPECT_EQ(montage.cols, 8 * 320 + 9 * 4);  // 8 tiles a row
-  EXPECT_EQ(montage.rows, 11 * 240 + 12 * 4);  // 85 images: 11 rows
+  EXPECT_EQ(montage.cols, 10 * 240 + 11 * 4);  // 10 tiles a row
+  EXPECT_EQ(montage.rows, 9 * 240 + 10 * 4);   // 85 images: 9 rows
   EXPECT_EQ(Read(t / "cv/cv.json")["correct"], correct);
 
   // A killed cv resumes: a scored fold is kept, a fold with a checkpoint resumes from it and a

@@ -35,7 +35,7 @@ void Photometric(cv::Mat& bgr, const AugmentOptions& a, Rng& rng) {
   cv::cvtColor(grey, grey, cv::COLOR_GRAY2BGR);
   const double mean = cv::mean(grey)[0];
   f = grey + (f - grey) * colour;                   // saturation about the grey
-  f = (f - mean) * gain + cv::Scalar::all(mean + offset);  // contrast about the mean, brightness
+  f = (f - cv::Scalar::all(mean)) * gain + cv::Scalar::all(mean + offset);  // contrast, brightness
   f.convertTo(bgr, CV_8UC3);  // saturates to [0, 255]
 }
 

@@ -63,14 +63,20 @@ std::vector<ImageScore> ScoreImages(GraspPredictor& predictor, const CornellData
 }
 
 cv::Mat ImageOverlay(const CornellDataset& ds, const ImageCache& cache, const ImageScore& s,
-                     const std::string& caption_suffix) {
+                     const InputWindow* window, int side) {
   const CornellImage& im = ds.images.at(s.image);
   cv::Mat img = cache.Get(s.image).clone();
   for (const auto& c : im.positives) DrawGrasp(img, c, kLabelColor, 1);
   DrawGrasp(img, ToCorners(s.pred), kPredColor, 2);
+  double scale = 0.7;
+  if (window) {
+    cv::resize(img(cv::Rect(window->ox, window->oy, window->side, window->side)), img, cv::Size(side, side), 0, 0,
+               cv::INTER_AREA);
+    scale = 0.45;
+  }
   char jac[16];
   std::snprintf(jac, sizeof jac, "%.2f", s.match.best_jaccard);
-  Caption(img, "pcd" + std::to_string(im.id) + (s.match.success ? " ok" : " miss") + " J=" + jac + caption_suffix, 0.7);
+  Caption(img, "pcd" + std::to_string(im.id) + (s.match.success ? " ok" : " miss") + " J=" + jac, scale);
   return img;
 }
 

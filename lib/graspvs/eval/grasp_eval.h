@@ -35,9 +35,10 @@ struct ImageScore {
 std::vector<ImageScore> ScoreImages(GraspPredictor& predictor, const CornellDataset& ds,
                                     const ImageCache& cache, const std::vector<int>& image_indices,
                                     const SuccessRule& rule);
-// The image with its labels (blue) and the prediction (red), captioned "pcdN ok|miss J=...".
+// The image with its labels (blue) and the prediction (red), captioned "pcdN ok|miss J=...";
+// with `window`, only that part of it (the network's view), resized to `side` px.
 cv::Mat ImageOverlay(const CornellDataset& ds, const ImageCache& cache, const ImageScore& s,
-                     const std::string& caption_suffix = "");
+                     const InputWindow* window = nullptr, int side = 0);
 
 // The full report: {"split", "instances": {...}, "images": {...}, "latency_ms", ...}. Writes
 // overlay PNGs (prediction red, labels blue) of `cfg.eval.overlays` test images to out_dir.

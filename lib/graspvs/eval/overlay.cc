@@ -42,7 +42,8 @@ cv::Mat Montage(const std::vector<cv::Mat>& tiles, int cols, int gap) {
 }
 
 cv::Mat CropPreview(const CornellDataset& ds, const std::vector<CropInstance>& index,
-                    const CropOptions& options, int count, uint64_t seed) {
+                    const CropOptions& options, int count, uint64_t seed,
+                    const AugmentOptions& augment) {
   std::vector<size_t> pick(index.size());
   for (size_t i = 0; i < pick.size(); ++i) pick[i] = i;
   Rng rng(seed);
@@ -61,8 +62,8 @@ cv::Mat CropPreview(const CornellDataset& ds, const std::vector<CropInstance>& i
       if (source.empty()) throw ParseError(im.image_path, 0, "image does not decode");
       loaded = in.image;
     }
-    cv::Mat tile = MakeCrop(source, in, options);
-    const auto labels = CropLabels(im, in, options);
+    std::vector<Corners> labels;
+    cv::Mat tile = AugmentedCrop(source, im, in, options, augment, Rng::Derive(seed, k), &labels);
     for (const auto& c : labels) DrawGrasp(tile, c, kLabelColor, 1);
     DrawGrasp(tile, labels[in.target], kTargetColor, 2);
     char caption[64];

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "graspvs/data/augment.h"
 #include "graspvs/data/crops.h"
 #include "graspvs/geometry/rectangle.h"
 
@@ -28,9 +29,11 @@ void Caption(cv::Mat& image, const std::string& text, double scale = 0.4);
 cv::Mat Montage(const std::vector<cv::Mat>& tiles, int cols, int gap = 4);
 
 // Up to `count` crops picked with the seed from `index`, each with every label (blue) and its
-// training target (green), captioned with image id and offsets. Reads the images from disk.
+// training target (green), captioned with image id and offsets; under `augment`, as a training
+// epoch draws them. Reads the images from disk.
 cv::Mat CropPreview(const CornellDataset& ds, const std::vector<CropInstance>& index,
-                    const CropOptions& options, int count, uint64_t seed);
+                    const CropOptions& options, int count, uint64_t seed,
+                    const AugmentOptions& augment = {});
 
 // cv::imwrite through a temp file and a rename, so a reader never sees half a PNG.
 void WriteImage(const std::string& path, const cv::Mat& image);

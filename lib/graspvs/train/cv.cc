@@ -178,13 +178,13 @@ nlohmann::json Run(const Config& cfg, const CvOptions& o, const std::string& out
     objects.push_back({{"object", obj}, {"category", category[obj]}, {"images", nc.first}, {"correct", nc.second}});
     csv << obj << ',' << category[obj] << ',' << nc.first << ',' << nc.second << '\n';
   }
+  // Each tile is the network's view (predict's centred window), where a miss can be seen.
   std::vector<cv::Mat> tiles;
   for (const auto& [index, s] : by_index) {
-    cv::Mat small;
-    cv::resize(ImageOverlay(ds, cache, s), small, {320, 240}, 0, 0, cv::INTER_AREA);
-    tiles.push_back(small);
+    const InputWindow w = CentredWindow(ds.images[index].width, ds.images[index].height, g.crop);
+    tiles.push_back(ImageOverlay(ds, cache, s, &w, 240));
   }
-  WriteImage(out + "/montage.png", Montage(tiles, 8));
+  WriteImage(out + "/montage.png", Montage(tiles, 10));
   const nlohmann::json result = {{"split", ToString(folds.mode)},
                                  {"folds", folds.size()},
                                  {"images", images},

@@ -23,7 +23,7 @@ struct CvOptions {
 
 // Folder: config.yaml (resolved, as a run's), cv.yaml (the cv options), folds.json,
 // fold_<k>/ (a run folder per fold, plus score.json once the fold is scored), cv.json,
-// per_object.csv, montage.png (every image: labels blue, prediction red). A folder that already
+// per_object.csv, montage.png (every image's predict window: labels blue, prediction red). A folder that already
 // holds a cv run is refused (resume it).
 nlohmann::json CrossValidate(const Config& cfg, const CvOptions& options, const std::string& out_dir);
 // Continues a killed cv: scored folds are kept, a fold with a checkpoint resumes from it, the
