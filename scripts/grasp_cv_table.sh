@@ -36,10 +36,10 @@ for row in "${rows[@]}"; do
     :
   elif [[ -f $dir/folds.json ]]; then
     echo "== $name: resuming $dir" >&2
-    "$bin" --threads "$threads" -q cv --resume "$dir" --json >/dev/null
+    "$bin" --threads "$threads" cv --resume "$dir" --json >/dev/null
   else
     echo "== $name: $bin cv --config $config ${sets[*]} --split $split --folds $folds" >&2
-    "$bin" --threads "$threads" -q cv --config "$config" "${sets[@]}" --split "$split" --folds "$folds" \
+    "$bin" --threads "$threads" cv --config "$config" "${sets[@]}" --split "$split" --folds "$folds" \
       ${folds_file:+--folds-file "$folds_file"} --out "$dir" --json >/dev/null
   fi
   [[ -n $folds_file ]] || folds_file=$dir/folds.json

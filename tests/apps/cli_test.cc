@@ -172,5 +172,37 @@ TEST(Cli, DatasetSummaryOfTheSample) {
   EXPECT_NE(bad.err.find("nowhere: not a directory"), std::string::npos) << bad.err;
 }
 
+// graspvs cv: the contract's JSON keys (DESIGN.md), and errors before any training.
+TEST(Cli, CvJsonAndErrors) {
+  TempDir t;
+  const std::string tiny = " --set data.root=" + test::SampleDir() +
+                           " --set crop.out_size=64 --set crop.stride=200 --set train.batch_size=8"
+                           " --set train.epochs=1 --set train.max_steps=2";
+  const auto r = RunGraspvs("--threads 1 -q cv --folds 2" + tiny + " --out " + (t / "cv") + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* key : {"folds", "images", "accuracy", "ci95", "per_object", "per_fold", "train_seconds"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["folds"], 2);
+  EXPECT_EQ(j["images"], 85);
+  EXPECT_EQ(j["ci95"].size(), 2u);
+  EXPECT_TRUE(std::filesystem::exists(t / "cv/montage.png"));
+  EXPECT_TRUE(std::filesystem::exists(t / "cv/per_object.csv"));
+  // Text form: the interval and a per-object table.
+  const auto text = RunGraspvs("--threads 1 -q cv --resume " + (t / "cv"));
+  ASSERT_EQ(text.exit_code, 0) << text.err;
+  EXPECT_NE(text.out.find("ow cross-validation, 2 folds"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("stapler"), std::string::npos) << text.out;
+
+  const auto again = RunGraspvs("-q cv --folds 2" + tiny + " --out " + (t / "cv") + " --json");
+  EXPECT_EQ(again.exit_code, 1);
+  EXPECT_EQ(again.out, "");
+  EXPECT_NE(again.err.find("is not empty: resume"), std::string::npos) << again.err;
+  const auto too_many = RunGraspvs("-q cv --folds 40" + tiny + " --out " + (t / "x") + " --json");
+  EXPECT_EQ(too_many.exit_code, 1);
+  EXPECT_NE(too_many.err.find("--folds 40 is more than the 23 objects"), std::string::npos) << too_many.err;
+  EXPECT_FALSE(std::filesystem::exists(t / "x"));
+}
+
 }  // namespace
 }  // namespace graspvs
