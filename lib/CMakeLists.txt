@@ -5,6 +5,7 @@ add_library(graspvs_core
   graspvs/common/rng.cc
   graspvs/geometry/rectangle.cc
   graspvs/geometry/pose.cc
+  graspvs/geometry/camera.cc
   graspvs/data/cornell.cc
   graspvs/data/splits.cc
   graspvs/data/crops.cc

@@ -7,6 +7,7 @@ add_executable(graspvs_core_tests
   test_util.cc
   geometry/rectangle_test.cc
   geometry/pose_test.cc
+  geometry/camera_test.cc
   data/cornell_test.cc
   data/splits_test.cc
   data/crops_test.cc

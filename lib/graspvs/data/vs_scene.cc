@@ -15,14 +15,6 @@ namespace fs = std::filesystem;
 
 namespace graspvs {
 
-std::string CameraIntrinsics::Validate() const {
-  if (width < 16 || height < 16) return "camera.width and camera.height must be >= 16 px";
-  if (!(fx > 0) || !(fy > 0)) return "camera.fx and camera.fy must be > 0";
-  if (!(cx > 0 && cx < width) || !(cy > 0 && cy < height))
-    return "camera.cx and camera.cy must lie inside the image";
-  return "";
-}
-
 std::string PhotometricOptions::Validate() const {
   if (!(brightness_sd >= 0 && brightness_sd <= 0.5)) return "photometric.brightness_sd must be in [0, 0.5]";
   if (!(offset_sd >= 0 && offset_sd <= 64)) return "photometric.offset_sd must be in [0, 64]";
@@ -110,14 +102,6 @@ PlanarScene MakePlanarScene(const std::string& texture_path, SceneKind kind, dou
   return s;
 }
 
-namespace {
-Eigen::Matrix3d K(const CameraIntrinsics& k) {
-  Eigen::Matrix3d m;
-  m << k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1;
-  return m;
-}
-}  // namespace
-
 Eigen::Matrix3d TextureToImage(const PlanarScene& s, const CameraIntrinsics& k, const Pose6& pose) {
   const Eigen::Isometry3d H = PoseToMatrix(pose);
   const Eigen::Matrix3d Rt = H.linear().transpose();
@@ -129,15 +113,7 @@ Eigen::Matrix3d TextureToImage(const PlanarScene& s, const CameraIntrinsics& k, 
   const Eigen::Vector3d o = s.TableAt(0, 0);
   Eigen::Matrix3d B;  // texture (u, v, 1) -> table (x, y, 1)
   B << m * s.u_axis.x(), m * s.v_axis.x(), o.x(), m * s.u_axis.y(), m * s.v_axis.y(), o.y(), 0, 0, 1;
-  return K(k) * M * B;
-}
-
-bool Project(const CameraIntrinsics& k, const Pose6& pose, const Eigen::Vector3d& p_base,
-             Eigen::Vector2d* pixel) {
-  const Eigen::Vector3d pc = PoseToMatrix(pose).inverse() * p_base;
-  if (pc.z() <= 1e-6) return false;
-  *pixel = {k.fx * pc.x() / pc.z() + k.cx, k.fy * pc.y() / pc.z() + k.cy};
-  return true;
+  return k.K() * M * B;
 }
 
 double VisibleObjectFraction(const PlanarScene& s, const CameraIntrinsics& k, const Pose6& pose) {

@@ -9,15 +9,10 @@
 #include <opencv2/core.hpp>
 #include <string>
 
+#include "graspvs/geometry/camera.h"
 #include "graspvs/geometry/pose.h"
 
 namespace graspvs {
-
-struct CameraIntrinsics {
-  int width = 640, height = 360;
-  double fx = 460, fy = 460, cx = 320, cy = 180;
-  std::string Validate() const;  // "" or "camera.<key> ..."
-};
 
 // What kind of photo the texture is: it decides the object box and the glossy highlight.
 enum class SceneKind { kSingle, kMultiple, kBook, kGlossy };
@@ -66,10 +61,6 @@ cv::Rect2d ObjectBox(const std::string& texture_path, SceneKind kind, const cv::
 
 // 3x3 homography taking texture pixels to image pixels for a camera at 0Hc = pose.
 Eigen::Matrix3d TextureToImage(const PlanarScene& scene, const CameraIntrinsics& k, const Pose6& pose);
-
-// Where a base-frame point projects (false if behind the camera).
-bool Project(const CameraIntrinsics& k, const Pose6& pose, const Eigen::Vector3d& p_base,
-             Eigen::Vector2d* pixel);
 
 // Fraction of the object box (a 5x5 grid of its points) in view; 0 if its centre is not.
 double VisibleObjectFraction(const PlanarScene& scene, const CameraIntrinsics& k, const Pose6& pose);

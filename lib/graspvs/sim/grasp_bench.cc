@@ -12,6 +12,7 @@
 #include "graspvs/common/error.h"
 #include "graspvs/common/rng.h"
 #include "graspvs/data/vs_make.h"
+#include "graspvs/geometry/camera.h"
 #include "graspvs/train/vs_config.h"
 
 namespace fs = std::filesystem;
@@ -45,11 +46,9 @@ GraspBenchOptions ReadGraspBenchOptions(const Config& c) {
 }
 
 Corners ImageRectToTable(const Corners& px, const CameraIntrinsics& k, const Pose6& pose, double depth) {
-  const Eigen::Isometry3d oHc = PoseToMatrix(pose);
   Corners out;
   for (int i = 0; i < 4; ++i) {
-    const Eigen::Vector3d pc((px[i].x - k.cx) / k.fx * depth, (px[i].y - k.cy) / k.fy * depth, depth);
-    const Eigen::Vector3d pb = oHc * pc;
+    const Eigen::Vector3d pb = BackProject(k, pose, px[i].x, px[i].y, depth);
     out[i] = {pb.x(), pb.y()};
   }
   return out;
