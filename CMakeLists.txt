@@ -10,6 +10,7 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(GRASPVS_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(GRASPVS_WITH_ONEDNN "Fast inference paths on oneDNN primitives (libdnnl-dev); OFF: LibTorch's ops" ON)
 
 # Every dependency is a Debian 12 package (scripts/setup.sh installs them).
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
@@ -20,6 +21,33 @@ find_package(spdlog REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
 find_package(Torch REQUIRED)
+
+# oneDNN for the fast inference paths (lib/graspvs/serve/onednn.h): libdnnl-dev's headers and
+# CMake config, linked to the libdnnl.so.2 that LibTorch itself loads. Two oneDNNs in one process
+# (a LibTorch with its own copy, or another libdnnl on the path) would each keep their own
+# threads, caches and CPU dispatch: refuse that rather than build it.
+if(GRASPVS_WITH_ONEDNN)
+  find_package(dnnl 2 CONFIG)
+  if(NOT dnnl_FOUND)
+    message(FATAL_ERROR "oneDNN 2.x not found: install libdnnl-dev (scripts/setup.sh does), "
+                        "or configure with -DGRASPVS_WITH_ONEDNN=OFF (LibTorch's slower ops)")
+  endif()
+  get_target_property(_graspvs_dnnl DNNL::dnnl LOCATION)
+  get_target_property(_graspvs_torch_cpu torch_cpu LOCATION)
+  execute_process(COMMAND ldd "${_graspvs_torch_cpu}" OUTPUT_VARIABLE _graspvs_ldd RESULT_VARIABLE _graspvs_rc)
+  if(_graspvs_rc EQUAL 0 AND _graspvs_ldd MATCHES "libdnnl\\.so\\.2 => ([^ \t\n]+)")
+    file(REAL_PATH "${CMAKE_MATCH_1}" _graspvs_torch_dnnl)
+  else()
+    set(_graspvs_torch_dnnl "none (a LibTorch without a shared libdnnl.so.2)")
+  endif()
+  file(REAL_PATH "${_graspvs_dnnl}" _graspvs_dnnl)
+  if(NOT _graspvs_dnnl STREQUAL _graspvs_torch_dnnl)
+    message(FATAL_ERROR "oneDNN: libdnnl-dev's library is ${_graspvs_dnnl}, LibTorch's "
+                        "(${_graspvs_torch_cpu}) is ${_graspvs_torch_dnnl}: the process would load two. "
+                        "Use the oneDNN LibTorch was built with, or -DGRASPVS_WITH_ONEDNN=OFF")
+  endif()
+  message(STATUS "oneDNN ${dnnl_VERSION}: ${_graspvs_dnnl}, the one LibTorch loads")
+endif()
 
 add_compile_options(-Wall -Wextra)
 

@@ -63,4 +63,12 @@ add_library(graspvs_torch
   graspvs/serve/runtime.cc
 )
 target_link_libraries(graspvs_torch PUBLIC graspvs_core ${TORCH_LIBRARIES} PRIVATE spdlog::spdlog)
+# The fast paths' oneDNN binding (CMakeLists.txt found oneDNN), or its stand-in without oneDNN.
+# Only serve/onednn.cc includes oneDNN's headers; the link carries over to what links graspvs_torch.
+if(GRASPVS_WITH_ONEDNN)
+  target_sources(graspvs_torch PRIVATE graspvs/serve/onednn.cc)
+  target_link_libraries(graspvs_torch PRIVATE DNNL::dnnl)
+else()
+  target_sources(graspvs_torch PRIVATE graspvs/serve/onednn_none.cc)
+endif()
 target_compile_options(graspvs_torch PRIVATE ${TORCH_CXX_FLAGS})

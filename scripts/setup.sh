@@ -11,6 +11,8 @@ cd "$(dirname "$0")/.."
 packages=(
   cmake ninja-build g++ pkg-config
   libtorch-dev libopenblas0-openmp   # without OpenBLAS, LibTorch's matmul is 10-25x slower
+  libdnnl-dev                        # oneDNN headers for the fast inference paths (serve/onednn.h),
+                                     # the same libdnnl.so.2 (2.6.3) that libtorch-dev loads
   libopencv-dev libeigen3-dev libyaml-cpp-dev libcli11-dev libspdlog-dev nlohmann-json3-dev
   libgtest-dev libboost-dev          # tests: GoogleTest, Boost.Geometry as a polygon reference
   python3-torch                      # benchmarks and reference tests against PyTorch

@@ -48,6 +48,8 @@ target_compile_definitions(graspvs_torch_tests PRIVATE
   GRASPVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   GRASPVS_PYTHON="/usr/bin/python3"  # Debian's, which has python3-torch
   GRASPVS_SAMPLE_DIR="${PROJECT_SOURCE_DIR}/datasets/cornell-sample"
-  GRASPVS_BINARY="$<TARGET_FILE:graspvs>")
+  GRASPVS_BINARY="$<TARGET_FILE:graspvs>"
+  # What the serve tests expect of the fast paths: oneDNN primitives, not a silent fallback.
+  GRASPVS_WITH_ONEDNN=$<BOOL:${GRASPVS_WITH_ONEDNN}>)
 add_dependencies(graspvs_torch_tests graspvs)
 gtest_discover_tests(graspvs_torch_tests DISCOVERY_TIMEOUT 120)

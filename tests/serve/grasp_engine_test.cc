@@ -1,11 +1,15 @@
 #include "graspvs/serve/grasp_engine.h"
 
+#include <dlfcn.h>
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
 #include <atomic>
+#include <filesystem>
+#include <fstream>
 #include <iomanip>
 #include <ostream>
+#include <set>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -24,8 +28,20 @@ static std::string Name(const GraspEngineOptions& o) {
   return o.winograd == W::kAuto ? "onednn_timed" : o.winograd == W::kOn ? "onednn_winograd" : "onednn_direct";
 }
 static void PrintTo(const GraspEngineOptions& o, std::ostream* os) { *os << Name(o); }
+static void PrintTo(ConvPath p, std::ostream* os) { *os << ToString(p); }
 
 namespace {
+
+#if !defined(GRASPVS_WITH_ONEDNN)
+#error "tests/CMakeLists.txt defines GRASPVS_WITH_ONEDNN (1 or 0)"
+#endif
+
+// The path a configuration must take in this build: oneDNN primitives when the build has oneDNN
+// and the options ask for it, else LibTorch's prepacked convolutions. A oneDNN plan that cannot be
+// built falls back to LibTorch with only a log line (same results, ~25% slower): this catches it.
+ConvPath ExpectedPath(const GraspEngineOptions& o) {
+  return o.onednn && GRASPVS_WITH_ONEDNN ? ConvPath::kOneDnn : ConvPath::kLibTorchPrepacked;
+}
 
 constexpr double kTol = 1e-4;  // absolute; the outputs below are O(1)
 
@@ -66,12 +82,16 @@ double MaxAbsDiff(const torch::Tensor& a, const torch::Tensor& b) {
 
 class GraspEngineTest : public ::testing::TestWithParam<GraspEngineOptions> {};
 
-// Every path (fast one and fallbacks) equals the plain eval-mode module at batch 1 and 3.
+// Every path (fast one and fallbacks) is the one asked for and equals the plain eval-mode
+// module at batch 1 and 3.
 TEST_P(GraspEngineTest, MatchesPlainModelInEvalMode) {
   GraspNet model = RandomisedModel(7);
   const auto fast = CompileGraspNet(model, GetParam());
-  RecordProperty("path", DescribeGraspEngine(model, GetParam(), 1, 224));
   for (int n : {1, 3}) {
+    const EngineDescription path = DescribeGraspEngine(model, GetParam(), n, 224);
+    RecordProperty("path_batch" + std::to_string(n), path.text);
+    ASSERT_EQ(path.paths.size(), 1u) << path.text;
+    EXPECT_EQ(path.paths[0], ExpectedPath(GetParam())) << "batch " << n << ": " << path.text;
     const Input in = RandomInput(n);
     ASSERT_TRUE(in.x.is_contiguous(torch::MemoryFormat::ChannelsLast));
     torch::Tensor ref;
@@ -143,6 +163,30 @@ TEST(GraspEngine, RejectsInputsTheModelDoesNotTake) {
   const auto fast = CompileGraspNet(model);
   EXPECT_THROW(fast(torch::randn({1, 4, 224, 224})), c10::Error);  // channels
   EXPECT_THROW(fast(torch::randn({1, 3, 200, 200})), c10::Error);  // flatten size
+}
+
+// One oneDNN in the process: the libdnnl.so.2 that LibTorch loads is the one the fast path calls
+// (CMakeLists.txt compares the files at configure time; this looks at the running process).
+TEST(GraspEngine, OneOneDnnInTheProcess) {
+  const EngineDescription path = DescribeGraspEngine(RandomisedModel(2), {}, 1, 224);
+  std::set<std::string> loaded;  // mapped files named libdnnl* (the kernel gives resolved paths)
+  std::ifstream maps("/proc/self/maps");
+  for (std::string line; std::getline(maps, line);) {
+    const size_t slash = line.find('/');
+    if (slash == std::string::npos) continue;
+    const std::string file = line.substr(slash);
+    if (file.compare(file.rfind('/') + 1, 7, "libdnnl") == 0) loaded.insert(file);
+  }
+  ASSERT_EQ(loaded.size(), 1u) << "oneDNN libraries mapped: " << ::testing::PrintToString(loaded);
+  // And the process's dnnl_* symbols are that file's (not a copy inside another library).
+  Dl_info info{};
+  void* const version = dlsym(RTLD_DEFAULT, "dnnl_version");
+  ASSERT_NE(version, nullptr);
+  ASSERT_NE(dladdr(version, &info), 0);
+  EXPECT_EQ(std::filesystem::canonical(info.dli_fname).string(), *loaded.begin()) << info.dli_fname;
+  if (GRASPVS_WITH_ONEDNN) {
+    EXPECT_EQ(path.paths.at(0), ConvPath::kOneDnn) << path.text;
+  }
 }
 
 // The predictor's fast path is wired to the engine and agrees with its plain path.

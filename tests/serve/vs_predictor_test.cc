@@ -17,6 +17,9 @@
 #include "graspvs/serve/vs_predictor_impl.h"
 
 namespace graspvs {
+
+static void PrintTo(ConvPath p, std::ostream* os) { *os << ToString(p); }
+
 namespace {
 
 const std::vector<std::string> kModels = {"vs1", "vs2", "vs3", "vs4"};
@@ -75,6 +78,21 @@ std::string Name(const Case& k) {
 std::string CaseName(const ::testing::TestParamInfo<Case>& info) { return Name(info.param); }
 void PrintTo(const Case& k, std::ostream* os) { *os << Name(k); }
 
+#if !defined(GRASPVS_WITH_ONEDNN)
+#error "tests/CMakeLists.txt defines GRASPVS_WITH_ONEDNN (1 or 0)"
+#endif
+
+// The path every chain of a case must take in this build: oneDNN primitives when the build has
+// oneDNN and the case asks for it, else LibTorch's prepacked convolutions. A oneDNN plan that
+// cannot be built falls back to LibTorch with only a log line (same results, slower): this
+// catches it.
+ConvPath ExpectedPath(const Case& k) {
+  return k.onednn && GRASPVS_WITH_ONEDNN ? ConvPath::kOneDnn : ConvPath::kLibTorchPrepacked;
+}
+// Convolution chains per model: vs1 one trunk; vs2 the encoder and the merged conv4s; vs3, vs4
+// two encoders and conv4.
+size_t ChainCount(const std::string& model) { return model == "vs1" ? 1 : model == "vs2" ? 2 : 3; }
+
 std::string Scientific(double x) {
   std::ostringstream s;
   s << std::scientific << std::setprecision(2) << x;
@@ -83,7 +101,7 @@ std::string Scientific(double x) {
 
 class VsPredictorFastPath : public ::testing::TestWithParam<Case> {};
 
-// The fast path equals the plain eval-mode module, at batch 1 and 2.
+// The fast path takes the path asked for and equals the plain eval-mode module, at batch 1 and 2.
 TEST_P(VsPredictorFastPath, MatchesPlainModuleInEvalMode) {
   const Case& k = GetParam();
   VsNetOptions o;
@@ -93,8 +111,12 @@ TEST_P(VsPredictorFastPath, MatchesPlainModuleInEvalMode) {
   EngineOptions e;
   e.onednn = k.onednn;
   const auto fast = CompileVsNet(model, e);
-  RecordProperty("path", DescribeVsEngine(model, e, 1, k.width, k.height));
   for (int n : {1, 2}) {
+    const EngineDescription path = DescribeVsEngine(model, e, n, k.width, k.height);
+    RecordProperty("path_batch" + std::to_string(n), path.text);
+    ASSERT_EQ(path.paths.size(), ChainCount(k.model)) << path.text;
+    for (size_t i = 0; i < path.paths.size(); ++i)
+      EXPECT_EQ(path.paths[i], ExpectedPath(k)) << "batch " << n << ", chain " << i << ": " << path.text;
     const Pair p = RandomPair(n, k.width, k.height);
     torch::Tensor ref;
     {

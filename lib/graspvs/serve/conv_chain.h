@@ -2,10 +2,10 @@
 // vs_engine.h say what each path runs and how exact it is).
 //  - ConvLayer / LinearLayer: a trained module's layers as plain tensors, batch norm folded in;
 //  - ConvChain: a chain of convolutions (ReLU fused, optional 2x2 max-pool after each) for this
-//    CPU: oneDNN primitives created once per input shape through oneDNN's C API (the libdnnl.so.2
+//    CPU: oneDNN primitives created once per input shape (serve/onednn.h, on the libdnnl.so.2
 //    LibTorch loads), prepacked weights, buffers allocated once, Winograd against direct timed on
-//    first use; without oneDNN 2.x, LibTorch's prepacked mkldnn ops (torch.jit's
-//    optimize_for_inference ones). It reads a channels-last batch and writes its output either
+//    first use; with options.onednn off, in a build without oneDNN, or where oneDNN has no plan
+//    for a shape, LibTorch's prepacked mkldnn ops (torch.jit's optimize_for_inference ones). It reads a channels-last batch and writes its output either
 //    flattened in NCHW order (what a linear layer takes) or channels-last into a caller's buffer,
 //    possibly into a channel slice of a wider map (how Model 3 concatenates for free);
 //  - RunHead: the fully connected layers, BLAS matrix-vector products at batch 1.
@@ -26,6 +26,10 @@
 #include "graspvs/serve/engine_options.h"
 
 namespace graspvs {
+
+namespace onednn {
+class Context;
+}  // namespace onednn
 
 struct ConvLayer {
   at::Tensor w;  // [O, I, k, k] float, contiguous (OIHW), batch norm folded in
@@ -77,10 +81,10 @@ class ConvChain {
   void RunFlat(const float* input, int64_t n, int64_t h, int64_t w, float* out);  // [n, c*oh*ow], NCHW order
   void RunNhwc(const float* input, int64_t n, int64_t h, int64_t w, NhwcOut out);
 
-  // What runs for this shape and output layout (builds and times the plan if not yet done).
+  // What runs for this shape and output layout (builds and times the plan if not yet done):
+  // in words, and as which path.
   std::string Describe(int64_t n, int64_t h, int64_t w, bool flat);
-
-  struct Context;  // oneDNN engine and stream (conv_chain.cc)
+  ConvPath Path(int64_t n, int64_t h, int64_t w, bool flat);
 
  private:
   struct Shape;
@@ -91,7 +95,7 @@ class ConvChain {
   EngineOptions options_;
   std::string name_;
   int first_layer_ = 1;
-  std::unique_ptr<Context> dnnl_;
+  std::unique_ptr<onednn::Context> dnnl_;  // oneDNN engine and stream; none: LibTorch's ops
   std::map<std::array<int64_t, 4>, std::unique_ptr<Shape>> shapes_;  // (n, h, w, pixel_stride; 0 flat)
 };
 

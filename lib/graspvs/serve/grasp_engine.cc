@@ -43,9 +43,9 @@ class GraspEngine {
     return RunHead(head_, features);
   }
 
-  std::string Describe(int64_t n, int64_t side) {
+  EngineDescription Describe(int64_t n, int64_t side) {
     std::lock_guard<std::mutex> lock(mu_);
-    return convs_->Describe(n, side, side, true);
+    return {convs_->Describe(n, side, side, true), {convs_->Path(n, side, side, true)}};
   }
 
  private:
@@ -61,7 +61,7 @@ std::function<at::Tensor(const at::Tensor&)> CompileGraspNet(GraspNet model, con
   return [engine](const at::Tensor& x) { return engine->Forward(x); };
 }
 
-std::string DescribeGraspEngine(GraspNet model, const GraspEngineOptions& options, int n, int side) {
+EngineDescription DescribeGraspEngine(GraspNet model, const GraspEngineOptions& options, int n, int side) {
   return GraspEngine(std::move(model), options).Describe(n, side);
 }
 

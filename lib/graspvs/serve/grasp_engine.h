@@ -5,13 +5,14 @@
 // statistics, no dropout), to ~1e-6 on O(1) outputs. How (serve/conv_chain.h):
 //  - each batch norm is folded into the preceding convolution's weights and bias (in double);
 //  - the four convolutions (ReLU fused) and the three max-pools run as oneDNN primitives with
-//    prepacked weights, created once per input shape through oneDNN's C API (the libdnnl.so.2
-//    that LibTorch itself loads), activations channels-last / oneDNN-blocked, every buffer
-//    allocated once; for stride-1 3x3 convolutions Winograd and direct are both built on the
-//    first call with a new shape, timed, and the faster kept;
+//    prepacked weights, created once per input shape (serve/onednn.h; the libdnnl.so.2 that
+//    LibTorch itself loads), activations channels-last / oneDNN-blocked, every buffer allocated
+//    once; for stride-1 3x3 convolutions Winograd and direct are both built on the first call
+//    with a new shape, timed, and the faster kept;
 //  - the fully connected layers run as BLAS matrix-vector products (batch 1) or products.
-// Without oneDNN 2.x's C API (or with options.onednn off) the convolutions run as LibTorch's
-// prepacked mkldnn ops instead (what torch.jit.optimize_for_inference uses); same results.
+// With options.onednn off (or in a build without oneDNN, or if oneDNN has no plan for a shape:
+// a warning) the convolutions run as LibTorch's prepacked mkldnn ops instead (what
+// torch.jit.optimize_for_inference uses); same results, ~25% slower. DescribeGraspEngine says which.
 //
 // Calls on one compiled function are serialised (it owns its buffers); compile one per thread to
 // run in parallel. Threads: LibTorch's intra-op count (at::set_num_threads), as oneDNN uses it.
@@ -36,9 +37,10 @@ using GraspEngineOptions = EngineOptions;
 std::function<at::Tensor(const at::Tensor&)> CompileGraspNet(GraspNet model,
                                                              const GraspEngineOptions& options = {});
 
-// What a compiled function runs for n images of side `side` on this machine, e.g. "oneDNN 2.6.3:
-// conv1 brgconv:avx512_core + pool jit:avx512_core, ... (timed: winograd 0.61 ms, direct 0.55 ms,
-// 2 threads)". For logs and tests; builds (and times) the plan, so it costs a forward or two.
-std::string DescribeGraspEngine(GraspNet model, const GraspEngineOptions& options, int n, int side);
+// What a compiled function runs for n images of side `side` on this machine: its one chain's
+// path, and in words, e.g. "oneDNN 2.6.3: conv1 brgconv:avx512_core + pool jit:avx512_core, ...
+// (timed: winograd 0.61 ms, direct 0.55 ms, 2 threads)". For logs and tests; builds (and times)
+// the plan, so it costs a forward or two.
+EngineDescription DescribeGraspEngine(GraspNet model, const GraspEngineOptions& options, int n, int side);
 
 }  // namespace graspvs

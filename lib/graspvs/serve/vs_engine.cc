@@ -155,20 +155,30 @@ class VsEngine {
     return parts == 1 ? v[0] : at::cat(v, 1);
   }
 
-  std::string Describe(int64_t n, int64_t h, int64_t w) {
+  EngineDescription Describe(int64_t n, int64_t h, int64_t w) {
     std::lock_guard<std::mutex> lock(mu_);
     const Buffers& b = ForShape(n, h, w);
+    EngineDescription d;
     std::ostringstream s;
     if (joint_) {
-      s << name_ << (decoders_.conv4 ? " encoder: " : " trunk: ") << joint_->Describe(n, h, w, !decoders_.conv4);
+      const bool flat = !decoders_.conv4;
+      s << name_ << (flat ? " trunk: " : " encoder: ") << joint_->Describe(n, h, w, flat);
+      d.paths.push_back(joint_->Path(n, h, w, flat));
     } else {
+      // The two encoders are built alike; the text names the first, the paths are both.
       s << name_ << " encoders: " << encoder_desired_->Describe(n, h, w, false);
+      d.paths.push_back(encoder_desired_->Path(n, h, w, false));
+      d.paths.push_back(encoder_current_->Path(n, h, w, false));
       if (correlate_)
         s << "; correlation +-" << correlation_.max_displacement << " step " << correlation_.stride
           << " (vectorised loops)";
     }
-    if (decoders_.conv4) s << "; decoder: " << decoders_.conv4->Describe(n, b.eh, b.ew, true);
-    return s.str();
+    if (decoders_.conv4) {
+      s << "; decoder: " << decoders_.conv4->Describe(n, b.eh, b.ew, true);
+      d.paths.push_back(decoders_.conv4->Path(n, b.eh, b.ew, true));
+    }
+    d.text = s.str();
+    return d;
   }
 
  private:
@@ -226,8 +236,8 @@ std::function<at::Tensor(const at::Tensor&, const at::Tensor&)> CompileVsNet(std
   return [engine](const at::Tensor& d, const at::Tensor& c) { return engine->Forward(d, c); };
 }
 
-std::string DescribeVsEngine(std::shared_ptr<VsNetImpl> model, const EngineOptions& options, int n, int width,
-                             int height) {
+EngineDescription DescribeVsEngine(std::shared_ptr<VsNetImpl> model, const EngineOptions& options, int n,
+                                   int width, int height) {
   return VsEngine(std::move(model), options).Describe(n, height, width);
 }
 

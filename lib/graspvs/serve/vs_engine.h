@@ -1,6 +1,7 @@
 // The VS models' fast inference path: a VsNetImpl's eval-mode forward(desired, current), rebuilt
 // once for this CPU from the pieces of serve/conv_chain.h (folded batch norm, oneDNN primitives
-// with prepacked weights and buffers made once per input shape, BLAS matrix-vector heads).
+// with prepacked weights and buffers made once per input shape, BLAS matrix-vector heads; the
+// same LibTorch fallback as the grasp path, grasp_engine.h).
 //
 // CompileVsNet snapshots the weights (later changes to the model are not seen) and returns a
 // function equal to model->forward(desired, current) in eval mode to ~1e-5 relative. Per model:
@@ -32,9 +33,10 @@ class VsNetImpl;
 std::function<at::Tensor(const at::Tensor&, const at::Tensor&)> CompileVsNet(std::shared_ptr<VsNetImpl> model,
                                                                              const EngineOptions& options = {});
 
-// What a compiled function runs for n pairs of width x height images, stage by stage; builds
-// (and times) the plans. For logs and tests.
-std::string DescribeVsEngine(std::shared_ptr<VsNetImpl> model, const EngineOptions& options, int n, int width,
-                             int height);
+// What a compiled function runs for n pairs of width x height images, stage by stage: the path
+// of each convolution chain (the encoder or both encoders, then the decoders' conv4 when the
+// model has one) and in words. Builds (and times) the plans. For logs and tests.
+EngineDescription DescribeVsEngine(std::shared_ptr<VsNetImpl> model, const EngineOptions& options, int n,
+                                   int width, int height);
 
 }  // namespace graspvs
