@@ -235,7 +235,12 @@ TEST(VsPredictor, UntrainedIsReproducible) {
   o.height = 180;
   const auto a = VsPredictor::Untrained("vs4", o).PredictInputs(p.desired.data(), p.current.data(), 1);
   const auto b = VsPredictor::Untrained("vs4", o).PredictInputs(p.desired.data(), p.current.data(), 1);
-  EXPECT_EQ(a, b);
+  // The same weights give the same answer, though not bit for bit: each predictor times Winograd
+  // against direct convolutions for its shape and keeps the faster, and on a busy machine two
+  // predictors can choose differently (~1e-7 apart). Other weights would be O(1) apart.
+  ASSERT_EQ(a.size(), 1u);
+  ASSERT_EQ(b.size(), 1u);
+  for (size_t i = 0; i < 6; ++i) EXPECT_NEAR(a[0][i], b[0][i], 1e-6) << i;
   EXPECT_THROW(VsPredictor::Untrained("vs9"), OptionError);
 }
 
