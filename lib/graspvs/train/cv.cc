@@ -128,15 +128,21 @@ nlohmann::json Run(const Config& cfg, const CvOptions& o, const std::string& out
     WriteFolds(folds, folds_path);
   }
   const ImageCache cache(ds);
-  const auto t0 = std::chrono::steady_clock::now();
+  double run_seconds = 0;  // of the folds trained in this process: the ETA's rate
+  int run_folds = 0;
   std::vector<nlohmann::json> fold_scores;
   for (int k = 0; k < folds.size(); ++k) {
+    const bool done_before = fs::exists(FoldDir(out, k) + "/score.json");
+    const auto t0 = std::chrono::steady_clock::now();
     fold_scores.push_back(RunFold(cfg, g, ds, cache, folds, k, out));
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (!done_before) {
+      run_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      ++run_folds;
+    }
     const int left = folds.size() - k - 1;
-    if (left > 0)
+    if (left > 0 && run_folds > 0)
       spdlog::info("cv: {} of {} folds done; about {:.0f} min left", k + 1, folds.size(),
-                   elapsed / (k + 1) * left / 60.0);
+                   run_seconds / run_folds * left / 60.0);
   }
 
   // Aggregate: per object, per fold, the interval, and the montage of every image.
