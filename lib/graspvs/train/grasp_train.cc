@@ -93,9 +93,9 @@ class GraspTask : public TrainTask {
   GraspBatch current_;
 };
 
-nlohmann::json Run(const Config& cfg, const std::string& run_dir, bool resume) {
+// `g` is `cfg` read once by the caller (a bad config fails before anything is written).
+nlohmann::json Run(const Config& cfg, const GraspTrainConfig& g, const std::string& run_dir, bool resume) {
   const auto t0 = std::chrono::steady_clock::now();
-  const GraspTrainConfig g = ReadGraspConfig(cfg);
   const std::string splits_path = run_dir + "/splits.json";
   const LogFile log(run_dir + "/train.log");
   spdlog::info("{} {} (config {})", resume ? "resuming" : "training", run_dir,
@@ -162,12 +162,13 @@ nlohmann::json BenchGraspTraining(const Config& cfg, int warmup, int steps) {
 }
 
 nlohmann::json TrainGrasp(const Config& cfg, const std::string& run_dir) {
-  ReadGraspConfig(cfg);  // a bad config fails here, before anything is written
-  return NewRun(run_dir, [&] { return Run(cfg, run_dir, false); });
+  const GraspTrainConfig g = ReadGraspConfig(cfg);
+  return NewRun(run_dir, [&] { return Run(cfg, g, run_dir, false); });
 }
 
 nlohmann::json ResumeGrasp(const std::string& run_dir, const std::vector<std::string>& overrides) {
-  return Run(ResumableConfig(run_dir, overrides), run_dir, true);
+  const Config cfg = ResumableConfig(run_dir, overrides);
+  return Run(cfg, ReadGraspConfig(cfg), run_dir, true);
 }
 
 }  // namespace graspvs

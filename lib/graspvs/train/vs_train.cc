@@ -79,9 +79,9 @@ class VsTask : public TrainTask {
   double wait_ = 0;
 };
 
-nlohmann::json Run(const Config& cfg, const std::string& run_dir, bool resume) {
+// `v` is `cfg` read once by the caller (a bad config fails before anything is written).
+nlohmann::json Run(const Config& cfg, const VsTrainConfig& v, const std::string& run_dir, bool resume) {
   const auto t0 = std::chrono::steady_clock::now();
-  const VsTrainConfig v = ReadVsTrainConfig(cfg);
   const LogFile log(run_dir + "/train.log");
   spdlog::info("{} {} (config {}, model {})", resume ? "resuming" : "training", run_dir,
                cfg.source().empty() ? "defaults" : cfg.source(), v.model_name);
@@ -113,12 +113,13 @@ nlohmann::json Run(const Config& cfg, const std::string& run_dir, bool resume) {
 }  // namespace
 
 nlohmann::json TrainVs(const Config& cfg, const std::string& run_dir) {
-  ReadVsTrainConfig(cfg);  // a bad config fails here, before anything is written
-  return NewRun(run_dir, [&] { return Run(cfg, run_dir, false); });
+  const VsTrainConfig v = ReadVsTrainConfig(cfg);
+  return NewRun(run_dir, [&] { return Run(cfg, v, run_dir, false); });
 }
 
 nlohmann::json ResumeVs(const std::string& run_dir, const std::vector<std::string>& overrides) {
-  return Run(ResumableConfig(run_dir, overrides), run_dir, true);
+  const Config cfg = ResumableConfig(run_dir, overrides);
+  return Run(cfg, ReadVsTrainConfig(cfg), run_dir, true);
 }
 
 }  // namespace graspvs
