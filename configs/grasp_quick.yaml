@@ -1,5 +1,5 @@
-# A CPU-sized run on the bundled 85-image sample: about 5 minutes on 2 cores, so that
-# scripts/quick.sh trains it image-wise and object-wise in about 10. The paper's network and
+# A CPU-sized run on the bundled 85-image sample: under 2 minutes of training on 2 cores, so that
+# scripts/quick.sh trains it image-wise and object-wise in about 4 in all. The paper's network and
 # optimiser on a coarser offset grid (about 26 crops per image instead of 336) and a smaller batch,
 # so that the run sees every training image many times in few steps; and what cross-validation
 # chose for a small dataset (docs/training.md, row "all"): every crop rotated by any angle, scaled,

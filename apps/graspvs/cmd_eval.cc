@@ -75,6 +75,10 @@ void RegisterEval(CLI::App& root) {
       splits = ReadSplits(g.split_file, ds);
     else
       splits = MakeSplits(ds, g.split);
+    if (splits.test.empty())
+      throw OptionError((run.empty() ? config : run) +
+                        ": the split has no test images (data.test_fraction 0, as configs/grasp_sample.yaml "
+                        "trains on everything): measure the recipe with graspvs cv");
     GraspPredictor predictor = GraspPredictor::FromCheckpoint(checkpoint.empty() ? run : checkpoint);
     const std::string dir = !out.empty() ? out : !run.empty() ? run + "/eval" : "runs/eval";
     const ImageCache cache(ds);

@@ -204,5 +204,19 @@ TEST(Cli, CvJsonAndErrors) {
   EXPECT_FALSE(std::filesystem::exists(t / "x"));
 }
 
+// A run that trains on every image (configs/grasp_sample.yaml) has no test split: eval says so.
+TEST(Cli, EvalOfARunWithoutATestSplit) {
+  TempDir t;
+  const auto train = RunGraspvs("--threads 1 -q train --config " + std::string(GRASPVS_SOURCE_DIR) +
+                                "/configs/grasp_sample.yaml --set data.root=" + test::SampleDir() +
+                                " --set crop.out_size=64 --set crop.stride=200 --set train.max_steps=1 --out " +
+                                (t / "run") + " --json");
+  ASSERT_EQ(train.exit_code, 0) << train.err;
+  const auto r = RunGraspvs("-q eval --run " + (t / "run") + " --json");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.out, "");
+  EXPECT_NE(r.err.find("the split has no test images"), std::string::npos) << r.err;
+}
+
 }  // namespace
 }  // namespace graspvs
