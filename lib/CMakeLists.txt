@@ -1,3 +1,10 @@
+# The layering check (cmake/check_layers.cmake): a build whose includes point up the order fails
+# before anything compiles.
+add_custom_target(check_layers
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${PROJECT_SOURCE_DIR}/cmake/check_layers.cmake
+  COMMENT "Checking that includes follow the layer order"
+  VERBATIM)
+
 # graspvs_core: everything that needs no LibTorch (geometry, data, configs, pictures).
 # Kept apart so that its users compile in seconds, not in LibTorch's ~20 s per file.
 add_library(graspvs_core
@@ -18,12 +25,13 @@ add_library(graspvs_core
   graspvs/data/vs_batches.cc
   graspvs/models/options.cc
   graspvs/data/grasp_codec.cc
-  graspvs/train/config.cc
-  graspvs/train/defaults.cc
-  graspvs/train/grasp_config.cc
-  graspvs/train/vs_config.cc
-  graspvs/eval/overlay.cc
-  graspvs/eval/plot.cc
+  graspvs/config/config.cc
+  graspvs/config/defaults.cc
+  graspvs/config/train_options.cc
+  graspvs/config/grasp_config.cc
+  graspvs/config/vs_config.cc
+  graspvs/viz/overlay.cc
+  graspvs/viz/plot.cc
   graspvs/eval/stats.cc
   graspvs/sim/servo.cc
   graspvs/sim/servo_report.cc
@@ -36,6 +44,7 @@ target_link_libraries(graspvs_core
   PUBLIC ${OpenCV_LIBS} Eigen3::Eigen nlohmann_json::nlohmann_json yaml-cpp Threads::Threads
   PRIVATE spdlog::spdlog)
 target_compile_definitions(graspvs_core PUBLIC GRASPVS_VERSION="${PROJECT_VERSION}")
+add_dependencies(graspvs_core check_layers)
 
 # graspvs_torch: what links LibTorch (models, optimiser, trainer, evaluation, inference).
 add_library(graspvs_torch
@@ -43,6 +52,8 @@ add_library(graspvs_torch
   graspvs/models/grasp_net.cc
   graspvs/models/vs_nets.cc
   graspvs/models/correlation.cc
+  graspvs/models/checkpoint.cc
+  graspvs/models/tensor_io.cc
   graspvs/optim/nadam.cc
   graspvs/train/trainer.cc
   graspvs/train/checkpoint.cc

@@ -15,7 +15,7 @@ add_executable(graspvs_core_tests
   data/vs_dataset_test.cc
   sim/servo_test.cc
   apps/cli_test.cc
-  train/config_test.cc
+  config/config_test.cc
   data/grasp_codec_test.cc
   data/augment_test.cc
   eval/stats_test.cc

@@ -4,7 +4,7 @@
 #include "graspvs/serve/grasp_predictor.h"
 #include "graspvs/serve/runtime.h"
 #include "graspvs/serve/vs_predictor.h"
-#include "graspvs/train/config.h"
+#include "graspvs/config/config.h"
 #include "graspvs/train/grasp_train.h"
 
 namespace graspvs::app {

@@ -3,7 +3,7 @@
 
 #include "commands.h"
 #include "graspvs/common/error.h"
-#include "graspvs/train/config.h"
+#include "graspvs/config/config.h"
 #include "graspvs/train/cv.h"
 
 namespace graspvs::app {

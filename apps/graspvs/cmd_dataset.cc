@@ -10,9 +10,9 @@
 #include "graspvs/data/crops.h"
 #include "graspvs/data/splits.h"
 #include "graspvs/data/summary.h"
-#include "graspvs/eval/overlay.h"
-#include "graspvs/train/config.h"
-#include "graspvs/train/grasp_config.h"
+#include "graspvs/viz/overlay.h"
+#include "graspvs/config/config.h"
+#include "graspvs/config/grasp_config.h"
 
 namespace graspvs::app {
 

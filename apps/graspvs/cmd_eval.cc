@@ -9,10 +9,10 @@
 #include "graspvs/data/splits.h"
 #include "graspvs/eval/grasp_eval.h"
 #include "graspvs/serve/grasp_predictor.h"
-#include "graspvs/train/config.h"
-#include "graspvs/train/grasp_config.h"
+#include "graspvs/config/config.h"
+#include "graspvs/config/grasp_config.h"
 #include "graspvs/eval/vs_eval.h"
-#include "graspvs/train/vs_config.h"
+#include "graspvs/config/vs_config.h"
 
 namespace graspvs::app {
 

@@ -11,7 +11,7 @@
 #include "graspvs/serve/vs_predictor.h"
 #include "graspvs/sim/grasp_bench.h"
 #include "graspvs/sim/sim_config.h"
-#include "graspvs/train/config.h"
+#include "graspvs/config/config.h"
 
 namespace graspvs::app {
 

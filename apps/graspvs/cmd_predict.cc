@@ -5,7 +5,7 @@
 
 #include "commands.h"
 #include "graspvs/common/error.h"
-#include "graspvs/eval/overlay.h"
+#include "graspvs/viz/overlay.h"
 #include "graspvs/serve/grasp_predictor.h"
 
 namespace graspvs::app {

@@ -12,7 +12,7 @@
 #include "graspvs/sim/servo.h"
 #include "graspvs/sim/servo_report.h"
 #include "graspvs/sim/sim_config.h"
-#include "graspvs/train/config.h"
+#include "graspvs/config/config.h"
 
 namespace graspvs::app {
 
@@ -39,7 +39,7 @@ void RegisterServo(CLI::App& root) {
     if (!controller.empty()) all.push_back("servo.controller=" + controller);
     const Config cfg = Config::Load(config, all);
     const SimConfig s = ReadSimConfig(cfg);
-    PlanarScene table = MakePlanarScene(s.scene_path, s.scene_kind, s.width_m, s.desired, s.background);
+    PlanarScene table = MakePlanarScene(s.scene_path, s.scene_kind, s.table.width_m, s.desired, s.table.background);
 
     std::unique_ptr<VsPredictor> vs;
     const VsController control = MakeController(s, vs_checkpoint, &vs);

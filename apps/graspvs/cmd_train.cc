@@ -2,9 +2,9 @@
 
 #include "commands.h"
 #include "graspvs/common/error.h"
-#include "graspvs/train/config.h"
+#include "graspvs/config/config.h"
 #include "graspvs/train/grasp_train.h"
-#include "graspvs/train/vs_config.h"
+#include "graspvs/config/vs_config.h"
 #include "graspvs/train/vs_train.h"
 
 namespace graspvs::app {

@@ -6,8 +6,8 @@
 #include "commands.h"
 #include "graspvs/data/vs_dataset.h"
 #include "graspvs/data/vs_make.h"
-#include "graspvs/train/config.h"
-#include "graspvs/train/vs_config.h"
+#include "graspvs/config/config.h"
+#include "graspvs/config/vs_config.h"
 
 namespace graspvs::app {
 

@@ -9,8 +9,8 @@
 
 #include "graspvs/common/error.h"
 #include "graspvs/data/vs_make.h"
-#include "graspvs/train/config.h"
-#include "graspvs/train/vs_config.h"
+#include "graspvs/config/config.h"
+#include "graspvs/config/vs_config.h"
 #include "test_util.h"
 
 namespace fs = std::filesystem;

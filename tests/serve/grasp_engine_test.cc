@@ -17,7 +17,8 @@
 
 #include "graspvs/models/grasp_net.h"
 #include "graspvs/serve/grasp_predictor.h"
-#include "graspvs/serve/grasp_predictor_impl.h"
+#include "graspvs/models/tensor_io.h"
+#include "graspvs/serve/grasp_predictor_internal.h"
 
 namespace graspvs {
 
@@ -72,7 +73,7 @@ Input RandomInput(int n, int side = 224) {
   Input in;
   const torch::Tensor r = torch::randn({n, side, side, 3});
   in.nhwc.assign(r.data_ptr<float>(), r.data_ptr<float>() + r.numel());
-  in.x = InputTensor(in.nhwc.data(), n, side);
+  in.x = InputTensor(in.nhwc.data(), n, side, side);
   return in;
 }
 

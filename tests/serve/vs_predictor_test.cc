@@ -14,7 +14,8 @@
 #include "graspvs/data/grasp_batches.h"
 #include "graspvs/models/vs_nets.h"
 #include "graspvs/serve/vs_engine.h"
-#include "graspvs/serve/vs_predictor_impl.h"
+#include "graspvs/models/tensor_io.h"
+#include "graspvs/serve/vs_predictor_internal.h"
 
 namespace graspvs {
 
@@ -58,8 +59,8 @@ Pair RandomPair(int n, int w, int h) {
   const torch::Tensor b = (torch::roll(a, {w / 10}, {2}) + 0.1 * torch::randn({n, h, w, 3})).clamp(-1, 1);
   p.desired.assign(a.data_ptr<float>(), a.data_ptr<float>() + a.numel());
   p.current.assign(b.data_ptr<float>(), b.data_ptr<float>() + b.numel());
-  p.d = VsInputTensor(p.desired.data(), n, w, h);
-  p.c = VsInputTensor(p.current.data(), n, w, h);
+  p.d = InputTensor(p.desired.data(), n, h, w);
+  p.c = InputTensor(p.current.data(), n, h, w);
   return p;
 }
 

@@ -10,7 +10,7 @@
 #include "graspvs/sim/grasp_bench.h"
 #include "graspvs/sim/servo_report.h"
 #include "graspvs/sim/sim_config.h"
-#include "graspvs/train/config.h"
+#include "graspvs/config/config.h"
 #include "test_util.h"
 
 namespace fs = std::filesystem;
@@ -224,7 +224,7 @@ TEST(GraspBench, PerfectAndWrongDetectors) {
   const SimConfig sim = ReadSimConfig(c);
   const GraspBenchOptions o = ReadGraspBenchOptions(c);
   const CornellImage im = LoadCornell(test::SampleDir()).images[0];  // the first target
-  const PlanarScene scene = MakePlanarScene(im.image_path, SceneKind::kSingle, o.width_m, sim.desired, sim.background);
+  const PlanarScene scene = MakePlanarScene(im.image_path, SceneKind::kSingle, o.width_m, sim.desired, sim.table.background);
   auto detector = [&](double turn_deg) -> GraspDetector {
     return [&, turn_deg](const cv::Mat&) {
       GraspRect g = FromCorners(im.positives[0]);

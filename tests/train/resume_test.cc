@@ -12,7 +12,7 @@
 #include <thread>
 
 #include "graspvs/serve/runtime.h"
-#include "graspvs/train/config.h"
+#include "graspvs/config/config.h"
 #include "graspvs/train/grasp_train.h"
 #include "test_util.h"
 

@@ -14,8 +14,8 @@
 #include "graspvs/eval/vs_eval.h"
 #include "graspvs/serve/runtime.h"
 #include "graspvs/serve/vs_predictor.h"
-#include "graspvs/train/config.h"
-#include "graspvs/train/vs_config.h"
+#include "graspvs/config/config.h"
+#include "graspvs/config/vs_config.h"
 #include "graspvs/train/vs_loss.h"
 #include <torch/torch.h>
 #include "test_util.h"

@@ -74,15 +74,32 @@ void WritePreview(const std::vector<cv::Mat>& views, const std::string& path) {
 
 }  // namespace
 
+std::string VsMakeOptions::Validate() const {
+  if (scenes.empty()) return "scenes.textures must list at least one photo";
+  if (const std::string why = table.Validate(); !why.empty()) return why;
+  if (!(min_visible >= 0 && min_visible <= 1)) return "scenes.min_visible must be in [0, 1]";
+  if (const std::string why = camera.Validate(); !why.empty()) return why;
+  const char* names[3] = {"high", "mid", "low"};
+  for (int k = 0; k < 3; ++k) {
+    if (poses.count[k] < 0) return std::string("poses.") + names[k] + " must be >= 0";
+    for (double v : poses.sd[k])
+      if (!(v >= 0)) return std::string("poses.") + names[k] + "_sd standard deviations must be >= 0";
+  }
+  if (poses.count[0] + poses.count[1] + poses.count[2] < 2 * static_cast<int>(scenes.size()))
+    return "poses.low: poses.high + poses.mid + poses.low must give each scene at least 2 views";
+  return photo.Validate();
+}
+
 nlohmann::json MakeVsDataset(const VsMakeOptions& o, const std::string& out_dir,
                              const std::function<void(int, int)>& progress) {
   const auto t0 = std::chrono::steady_clock::now();
+  if (const std::string why = o.Validate(); !why.empty()) throw OptionError(why);
   if (fs::exists(out_dir) && !fs::is_empty(out_dir))
     throw Error(out_dir + " exists and is not empty: choose another --out or remove it");
   // Read every texture first: a bad path fails before anything is written.
   std::vector<PlanarScene> scenes;
   for (const VsSceneSpec& spec : o.scenes) {
-    PlanarScene s = MakePlanarScene(spec.path, spec.kind, o.width_m, o.poses.reference, o.background);
+    PlanarScene s = MakePlanarScene(spec.path, spec.kind, o.table.width_m, o.poses.reference, o.table.background);
     if (VisibleObjectFraction(s, o.camera, o.poses.reference) < o.min_visible)
       throw OptionError(spec.path + ": the reference pose does not show the object (scenes.min_visible " +
                         std::to_string(o.min_visible) + "); check poses.reference, camera.* and scenes.width_m");

@@ -32,8 +32,7 @@ struct PoseSets {
 struct VsMakeOptions {
   uint64_t seed = 0;
   std::vector<VsSceneSpec> scenes;
-  double width_m = 1.0;
-  int background = 96;
+  TableOptions table;
   double min_visible = 0.6;
   CameraIntrinsics camera;
   PoseSets poses;
@@ -43,6 +42,7 @@ struct VsMakeOptions {
   std::array<int, 3> SceneCounts(int s) const;
   // Pairs the configuration gives, from the counts alone (nothing rendered).
   int64_t PlannedPairs() const;
+  std::string Validate() const;  // "" or "<config key> ..." (scenes.*, camera.*, poses.*, photometric.*)
 };
 // Writes one folder per scene into `out_dir` (created; an existing non-empty folder is refused),
 // through a temporary sibling folder renamed at the end: an interrupted run leaves nothing.

@@ -15,6 +15,12 @@ namespace fs = std::filesystem;
 
 namespace graspvs {
 
+std::string TableOptions::Validate() const {
+  if (!(width_m > 0 && width_m < 100)) return "scenes.width_m must be in (0, 100) m";
+  if (background < 0 || background > 255) return "scenes.background must be in [0, 255]";
+  return "";
+}
+
 std::string PhotometricOptions::Validate() const {
   if (!(brightness_sd >= 0 && brightness_sd <= 0.5)) return "photometric.brightness_sd must be in [0, 0.5]";
   if (!(offset_sd >= 0 && offset_sd <= 64)) return "photometric.offset_sd must be in [0, 64]";

@@ -34,6 +34,13 @@ struct PhotometricOptions {
 
 // A texture on the table. The plane frame: origin at `centre` (base x, y on z = 0), texture
 // column direction `u_axis`, row direction `v_axis` (unit vectors in the table plane).
+// How a photo lies on the table: its width (the height keeps the aspect) and the table's grey.
+struct TableOptions {
+  double width_m = 1.0;
+  int background = 96;
+  std::string Validate() const;  // "" or "scenes.<key> ..."
+};
+
 struct PlanarScene {
   std::string texture_path;
   SceneKind kind = SceneKind::kSingle;

@@ -9,20 +9,35 @@
 #include <numeric>
 #include <opencv2/imgproc.hpp>
 
+#include "graspvs/common/error.h"
 #include "graspvs/data/summary.h"
-#include "graspvs/eval/overlay.h"
+#include "graspvs/viz/overlay.h"
 #include "graspvs/data/grasp_codec.h"
 
 namespace graspvs {
 
+GraspForward PredictorForward(GraspPredictor& predictor) {
+  return [&predictor](const float* nhwc, int n) {
+    std::vector<float> raw;
+    predictor.PredictInputs(nhwc, n, &raw);
+    return raw;
+  };
+}
+
 CropScore ScoreCrops(GraspPredictor& predictor, const CornellDataset& ds, const ImageCache& cache,
+                     const std::vector<CropInstance>& index, const SuccessRule& rule, int batch_size) {
+  return ScoreCrops(PredictorForward(predictor), predictor.crop(), predictor.codec(), ds, cache, index, rule,
+                    batch_size);
+}
+
+CropScore ScoreCrops(const GraspForward& forward, const CropOptions& crop, const GraspTargetCodec& codec,
+                     const CornellDataset& ds, const ImageCache& cache,
                      const std::vector<CropInstance>& index, const SuccessRule& rule,
                      int batch_size) {
   CropScore s;
-  const CropOptions& crop = predictor.crop();
   GraspSampling sampling;  // the plain crops, no augmentation
   sampling.crop = crop;
-  sampling.codec = predictor.codec();
+  sampling.codec = codec;
   std::vector<int64_t> order(index.size());
   std::iota(order.begin(), order.end(), 0);
   GraspBatch b;
@@ -32,11 +47,15 @@ CropScore ScoreCrops(GraspPredictor& predictor, const CornellDataset& ds, const 
   const int64_t batches = (static_cast<int64_t>(index.size()) + batch_size - 1) / batch_size;
   for (int64_t k = 0; k < batches; ++k) {
     FillGraspBatch(ds, cache, index, order, k, batch_size, sampling, &b);
-    const auto rects = predictor.PredictInputs(b.images.data(), b.size, &raw);
+    raw = forward(b.images.data(), b.size);
+    if (raw.size() != static_cast<size_t>(b.dims) * b.size)
+      throw Error("grasp evaluation: the network gives " + std::to_string(raw.size() / std::max(b.size, 1)) +
+                  " outputs per input, its codec reads " + std::to_string(b.dims));
     for (int i = 0; i < b.size; ++i) {
       for (int j = 0; j < b.dims; ++j) se += std::pow(raw[b.dims * i + j] - b.targets[b.dims * i + j], 2);
       const CropInstance& in = index[b.instances[i]];
-      correct += MatchGrasp(ToCorners(rects[i]), CropLabels(ds.images[in.image], in, crop), rule).success;
+      const GraspRect rect = codec.Decode(raw.data() + b.dims * i);
+      correct += MatchGrasp(ToCorners(rect), CropLabels(ds.images[in.image], in, crop), rule).success;
     }
   }
   s.n = static_cast<int64_t>(index.size());

@@ -2,6 +2,7 @@
 // and over whole test images (as `graspvs predict` sees them), plus latency and overlays.
 #pragma once
 
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -12,7 +13,7 @@
 #include "graspvs/data/splits.h"
 #include "graspvs/geometry/rectangle.h"
 #include "graspvs/serve/grasp_predictor.h"
-#include "graspvs/train/grasp_config.h"
+#include "graspvs/config/grasp_config.h"
 
 namespace graspvs {
 
@@ -22,6 +23,16 @@ struct CropScore {
   int64_t n = 0;
 };
 
+// The network as evaluation sees it: n inputs laid out NHWC (ImageToInput) -> codec.Dims() raw
+// outputs per input. A predictor gives one (PredictorForward); so does a model under training.
+using GraspForward = std::function<std::vector<float>(const float* nhwc, int n)>;
+GraspForward PredictorForward(GraspPredictor& predictor);
+
+// The augmented instances `index` cut as `crop`, the outputs read by `codec`.
+CropScore ScoreCrops(const GraspForward& forward, const CropOptions& crop, const GraspTargetCodec& codec,
+                     const CornellDataset& ds, const ImageCache& cache,
+                     const std::vector<CropInstance>& index, const SuccessRule& rule,
+                     int batch_size = 64);
 CropScore ScoreCrops(GraspPredictor& predictor, const CornellDataset& ds, const ImageCache& cache,
                      const std::vector<CropInstance>& index, const SuccessRule& rule,
                      int batch_size = 64);

@@ -10,10 +10,10 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "graspvs/common/error.h"
-#include "graspvs/eval/plot.h"
+#include "graspvs/viz/plot.h"
 #include "graspvs/models/catalog.h"
 #include "graspvs/serve/vs_predictor.h"
-#include "graspvs/train/vs_config.h"
+#include "graspvs/config/vs_config.h"
 
 namespace fs = std::filesystem;
 

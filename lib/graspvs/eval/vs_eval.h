@@ -11,7 +11,7 @@
 
 #include "graspvs/data/vs_batches.h"
 #include "graspvs/data/vs_dataset.h"
-#include "graspvs/train/config.h"
+#include "graspvs/config/config.h"
 
 namespace graspvs {
 

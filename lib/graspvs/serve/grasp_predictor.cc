@@ -5,18 +5,14 @@
 
 #include "graspvs/data/grasp_batches.h"
 #include "graspvs/data/grasp_codec.h"
+#include "graspvs/models/checkpoint.h"
+#include "graspvs/models/tensor_io.h"
 #include "graspvs/serve/grasp_engine.h"
-#include "graspvs/serve/grasp_predictor_impl.h"
-#include "graspvs/train/checkpoint.h"
-#include "graspvs/train/config.h"
-#include "graspvs/train/grasp_config.h"
+#include "graspvs/serve/grasp_predictor_internal.h"
+#include "graspvs/config/config.h"
+#include "graspvs/config/grasp_config.h"
 
 namespace graspvs {
-
-torch::Tensor InputTensor(const float* nhwc, int n, int side) {
-  return torch::from_blob(const_cast<float*>(nhwc), {n, side, side, 3}, torch::kFloat32)
-      .permute({0, 3, 1, 2});  // NCHW shape, NHWC memory: channels-last
-}
 
 GraspPredictor::GraspPredictor(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 GraspPredictor::~GraspPredictor() = default;
@@ -39,7 +35,7 @@ GraspPredictor GraspPredictor::FromCheckpoint(const std::string& path_or_run, bo
   const Config cfg = Config::FromYaml(CheckpointConfig(path), path + " (stored config)");
   const GraspTrainConfig g = ReadGraspConfig(cfg);
   GraspNet model = GraspModels().Build(g.model.name, g.model);
-  LoadCheckpoint(path, *model);
+  LoadCheckpointWeights(path, *model);
   model->eval();
   GraspPredictor p = PlainPredictor(model, g.crop, g.codec);
   p.impl_->checkpoint = path;
@@ -65,7 +61,7 @@ std::vector<GraspRect> GraspPredictor::PredictInputs(const float* nhwc, int n,
                                                      std::vector<float>* raw) {
   torch::InferenceMode guard;
   const int side = impl_->crop.out_size;
-  const torch::Tensor out = impl_->forward(InputTensor(nhwc, n, side)).contiguous();
+  const torch::Tensor out = impl_->forward(InputTensor(nhwc, n, side, side)).contiguous();
   const float* v = out.data_ptr<float>();
   const int d = impl_->codec.Dims();
   TORCH_CHECK(out.size(1) == d, "grasp predictor: the network gives ", out.size(1), " outputs, its codec reads ", d);

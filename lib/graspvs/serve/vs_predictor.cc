@@ -7,15 +7,11 @@
 #include "graspvs/common/error.h"
 #include "graspvs/data/grasp_batches.h"
 #include "graspvs/models/grasp_net.h"
+#include "graspvs/models/tensor_io.h"
 #include "graspvs/serve/vs_engine.h"
-#include "graspvs/serve/vs_predictor_impl.h"
+#include "graspvs/serve/vs_predictor_internal.h"
 
 namespace graspvs {
-
-torch::Tensor VsInputTensor(const float* nhwc, int n, int width, int height) {
-  return torch::from_blob(const_cast<float*>(nhwc), {n, height, width, 3}, torch::kFloat32)
-      .permute({0, 3, 1, 2});  // NCHW shape, NHWC memory: channels-last
-}
 
 VsPredictor::VsPredictor(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 VsPredictor::~VsPredictor() = default;
@@ -52,13 +48,9 @@ std::vector<std::array<double, 6>> VsPredictor::PredictInputs(const float* desir
   torch::InferenceMode guard;
   const int w = impl_->options.width, h = impl_->options.height;
   const torch::Tensor v =
-      impl_->forward(VsInputTensor(desired_nhwc, n, w, h), VsInputTensor(current_nhwc, n, w, h)).contiguous();
+      impl_->forward(InputTensor(desired_nhwc, n, h, w), InputTensor(current_nhwc, n, h, w)).contiguous();
   TORCH_CHECK(v.dim() == 2 && v.size(0) == n && v.size(1) == 6, impl_->name, ": output of shape ", v.sizes());
-  const float* p = v.data_ptr<float>();
-  std::vector<std::array<double, 6>> out(n);
-  for (int i = 0; i < n; ++i)  // network units -> m/s, rad/s
-    for (int a = 0; a < 6; ++a) out[i][a] = p[6 * i + a] / impl_->scale[a < 3 ? 0 : 1];
-  return out;
+  return VelocitiesFromOutput(v, impl_->scale);
 }
 
 std::array<double, 6> VsPredictor::Predict(const cv::Mat& desired_bgr, const cv::Mat& current_bgr) {

@@ -1,10 +1,10 @@
 // VsPredictor::FromCheckpoint: kept apart from vs_predictor.cc so that serving code that never
-// reads configs does not depend on train/.
+// reads configs does not depend on config/.
 #include "graspvs/serve/vs_predictor.h"
-#include "graspvs/serve/vs_predictor_impl.h"
-#include "graspvs/train/checkpoint.h"
-#include "graspvs/train/config.h"
-#include "graspvs/train/vs_config.h"
+#include "graspvs/serve/vs_predictor_internal.h"
+#include "graspvs/models/checkpoint.h"
+#include "graspvs/config/config.h"
+#include "graspvs/config/vs_config.h"
 
 namespace graspvs {
 
@@ -15,7 +15,7 @@ VsPredictor VsPredictor::FromCheckpoint(const std::string& path_or_run, bool fas
     throw OptionError(path + ": a " + cfg.Get<std::string>("model.name") + " checkpoint, not a VS model's");
   const VsTrainConfig v = ReadVsTrainConfig(cfg);
   std::shared_ptr<VsNetImpl> model = VsModels().Build(v.model_name, v.model);
-  LoadCheckpoint(path, *model);
+  LoadCheckpointWeights(path, *model);
   VsPredictor p = MakeVsPredictor(model, v.model_name, v.model, fast, v.scale);
   p.impl_->checkpoint = path;
   return p;

@@ -13,7 +13,7 @@
 #include "graspvs/common/rng.h"
 #include "graspvs/data/vs_make.h"
 #include "graspvs/geometry/camera.h"
-#include "graspvs/train/vs_config.h"
+#include "graspvs/config/vs_config.h"
 
 namespace fs = std::filesystem;
 
@@ -95,7 +95,7 @@ nlohmann::json RunGraspBench(const SimConfig& sim, const GraspBenchOptions& o, c
   nlohmann::json per_target = nlohmann::json::array();
   for (size_t t = 0; t < picks.size(); ++t) {
     const CornellImage& im = ds.images[picks[t]];
-    PlanarScene scene = MakePlanarScene(im.image_path, SceneKind::kSingle, o.width_m, sim.desired, sim.background);
+    PlanarScene scene = MakePlanarScene(im.image_path, SceneKind::kSingle, o.width_m, sim.desired, sim.table.background);
     std::vector<Corners> labels;
     for (const Corners& c : im.positives) labels.push_back(TextureToTable(scene, c));
     int ok = 0;

@@ -12,7 +12,7 @@
 #include "graspvs/data/cornell.h"
 #include "graspvs/geometry/rectangle.h"
 #include "graspvs/sim/sim_config.h"
-#include "graspvs/train/config.h"
+#include "graspvs/config/config.h"
 
 namespace graspvs {
 

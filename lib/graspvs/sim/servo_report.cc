@@ -6,7 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "graspvs/common/error.h"
-#include "graspvs/eval/plot.h"
+#include "graspvs/viz/plot.h"
 
 namespace fs = std::filesystem;
 

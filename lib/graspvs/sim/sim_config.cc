@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cstdio>
 
+#include "graspvs/config/vs_config.h"
 #include "graspvs/data/vs_make.h"
-#include "graspvs/train/vs_config.h"
 
 namespace graspvs {
 
@@ -20,6 +20,19 @@ TargetMotion SimConfig::Motion() const {
   };
 }
 
+std::string SimConfig::Validate() const {
+  for (const std::string& why : {robot.Validate(), servo.Validate()})
+    if (!why.empty()) return why;
+  if (controller != "cnn" && controller != "pbvs") return "servo.controller must be cnn or pbvs";
+  if (motion != "none" && motion != "moving") return "servo.motion must be none or moving";
+  if (motion == "moving") {
+    if (!(motion_jump_s >= 0)) return "servo.motion_jump_s must be >= 0";
+    if (!(motion_stop_s >= motion_jump_s)) return "servo.motion_stop_s must be >= servo.motion_jump_s";
+  }
+  for (const std::string& why : {photo.Validate(), camera.Validate(), table.Validate()})
+    if (!why.empty()) return why;
+  return "";
+}
 
 SimConfig ReadSimConfig(const Config& c) {
   SimConfig s;
@@ -30,10 +43,8 @@ SimConfig ReadSimConfig(const Config& c) {
   s.robot.noise_linear = c.Get<double>("robot.noise_linear");
   s.robot.noise_angular_deg = c.Get<double>("robot.noise_angular_deg");
   s.robot.latency_steps = c.Get<int>("robot.latency_steps");
-  c.Check(s.robot.Validate());
 
   s.controller = c.Get<std::string>("servo.controller");
-  if (s.controller != "cnn" && s.controller != "pbvs") throw c.Invalid("servo.controller", "must be cnn or pbvs");
   s.antisymmetric = c.Get<bool>("servo.antisymmetric");
   s.servo.lambda_linear = c.Get<double>("servo.lambda_linear");
   s.servo.lambda_angular = c.Get<double>("servo.lambda_angular");
@@ -41,7 +52,6 @@ SimConfig ReadSimConfig(const Config& c) {
   s.servo.stop_window = c.Get<int>("servo.stop_window");
   s.servo.max_iterations = c.Get<int>("servo.max_iterations");
   s.servo.lost_fraction = c.Get<double>("servo.lost_fraction");
-  c.Check(s.servo.Validate());
   try {
     const VsSceneSpec spec = ParseSceneSpec(c.Get<std::string>("servo.scene"));
     s.scene_kind = spec.kind;
@@ -53,25 +63,21 @@ SimConfig ReadSimConfig(const Config& c) {
   s.start = ReadPoseKey(c, "servo.start");
   s.photometric = c.Get<bool>("servo.photometric");
   s.motion = c.Get<std::string>("servo.motion");
-  if (s.motion != "none" && s.motion != "moving") throw c.Invalid("servo.motion", "must be none or moving");
   const std::string jump = c.Get<std::string>("servo.motion_jump");
   if (std::sscanf(jump.c_str(), "%lf %lf", &s.motion_jump.x(), &s.motion_jump.y()) != 2)
     throw c.Invalid("servo.motion_jump", "must be two numbers 'dx dy' (m), got '" + jump + "'");
   s.motion_jump_s = c.Get<double>("servo.motion_jump_s");
   s.motion_speed_y = c.Get<double>("servo.motion_speed_y");
   s.motion_stop_s = c.Get<double>("servo.motion_stop_s");
-  if (s.motion == "moving") {
-    if (!(s.motion_jump_s >= 0)) throw c.Invalid("servo.motion_jump_s", "must be >= 0");
-    if (!(s.motion_stop_s >= s.motion_jump_s)) throw c.Invalid("servo.motion_stop_s", "must be >= servo.motion_jump_s");
-    s.servo.min_seconds = s.motion_stop_s;  // the experiment lasts until the target has stopped
-  }
 
-  // The scene and camera as the VS dataset generator sees them.
-  const VsMakeOptions m = ReadVsMakeOptions(c);
-  s.photo = s.photometric ? m.photo : m.photo.WithoutVariation();
-  s.camera = m.camera;
-  s.width_m = m.width_m;
-  s.background = m.background;
+  // The scene and camera as the VS dataset generator renders them (and none of its other keys).
+  s.photo = ReadPhotometricOptions(c);
+  if (!s.photometric) s.photo = s.photo.WithoutVariation();
+  s.camera = ReadCameraOptions(c);
+  s.table = ReadTableOptions(c);
+  c.Check(s.Validate());
+  // The experiment lasts until a moving target has stopped.
+  if (s.motion == "moving") s.servo.min_seconds = s.motion_stop_s;
   return s;
 }
 

@@ -5,7 +5,8 @@
 
 #include "graspvs/data/vs_scene.h"
 #include "graspvs/sim/servo.h"
-#include "graspvs/train/config.h"
+#include "graspvs/config/config.h"
+#include "graspvs/geometry/camera.h"
 
 namespace graspvs {
 
@@ -21,13 +22,13 @@ struct SimConfig {
   bool photometric = true;
   PhotometricOptions photo;  // of the current frames: without variation unless photometric
   CameraIntrinsics camera;
-  double width_m = 1.0;
-  int background = 96;
+  TableOptions table;  // scenes.width_m, scenes.background: the photo on the table
   std::string motion = "none";
   Eigen::Vector2d motion_jump{0, 0};
   double motion_jump_s = 1, motion_speed_y = 0, motion_stop_s = 0;
 
   TargetMotion Motion() const;  // nullptr when static
+  std::string Validate() const;  // "" or "<key> ...": every part, then what ties them together
 };
 SimConfig ReadSimConfig(const Config& c);
 

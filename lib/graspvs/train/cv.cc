@@ -15,12 +15,12 @@
 #include "graspvs/data/splits.h"
 #include "graspvs/data/summary.h"
 #include "graspvs/eval/grasp_eval.h"
-#include "graspvs/eval/overlay.h"
+#include "graspvs/viz/overlay.h"
 #include "graspvs/eval/stats.h"
 #include "graspvs/serve/grasp_predictor.h"
-#include "graspvs/train/grasp_config.h"
+#include "graspvs/config/grasp_config.h"
 #include "graspvs/train/grasp_train.h"
-#include "graspvs/train/vs_config.h"
+#include "graspvs/config/vs_config.h"
 
 namespace fs = std::filesystem;
 

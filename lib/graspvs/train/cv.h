@@ -9,7 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "graspvs/train/config.h"
+#include "graspvs/config/config.h"
 
 namespace graspvs {
 

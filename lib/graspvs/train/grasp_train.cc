@@ -14,9 +14,9 @@
 #include "graspvs/data/summary.h"
 #include "graspvs/eval/grasp_eval.h"
 #include "graspvs/models/grasp_net.h"
-#include "graspvs/serve/grasp_predictor_impl.h"
+#include "graspvs/models/tensor_io.h"
 #include "graspvs/train/checkpoint.h"
-#include "graspvs/train/grasp_config.h"
+#include "graspvs/config/grasp_config.h"
 #include "graspvs/train/grasp_loss.h"
 #include "graspvs/train/run.h"
 #include "graspvs/train/trainer.h"
@@ -62,7 +62,7 @@ class GraspTask : public TrainTask {
   }
   bool NextLoss(torch::Tensor* loss, int* batch_size) override {
     if (!prefetch_->Next(&current_)) return false;  // current_ backs the input until next call
-    const torch::Tensor x = InputTensor(current_.images.data(), current_.size, current_.side);
+    const torch::Tensor x = InputTensor(current_.images.data(), current_.size, current_.side, current_.side);
     const torch::Tensor pred = model_->forward(x);
     if (current_.max_targets > 0) {  // train.target nearest: the positive the net is closest to
       const torch::Tensor all = torch::from_blob(current_.all_targets.data(),
@@ -77,8 +77,13 @@ class GraspTask : public TrainTask {
   double LastDataWaitSeconds() const override { return prefetch_ ? prefetch_->LastWaitSeconds() : 0; }
   nlohmann::json Validate() override {
     if (val_index_.empty()) return {{"val_loss", nullptr}, {"score", 0.0}};
-    GraspPredictor p = PlainPredictor(model_, cfg_.crop, cfg_.codec);
-    const CropScore s = ScoreCrops(p, ds_, cache_, val_index_, cfg_.eval.rule);
+    const int side = cfg_.crop.out_size;
+    const GraspForward forward = [this, side](const float* nhwc, int n) {  // the module as it is, eval mode
+      torch::InferenceMode guard;
+      const torch::Tensor out = model_->forward(InputTensor(nhwc, n, side, side)).contiguous();
+      return std::vector<float>(out.data_ptr<float>(), out.data_ptr<float>() + out.numel());
+    };
+    const CropScore s = ScoreCrops(forward, cfg_.crop, cfg_.codec, ds_, cache_, val_index_, cfg_.eval.rule);
     // Best checkpoint: highest accuracy; the loss breaks ties.
     return {{"val_loss", s.loss}, {"val_accuracy", s.accuracy}, {"score", s.accuracy - 1e-6 * s.loss}};
   }

@@ -9,8 +9,8 @@
 #include <fstream>
 
 #include "graspvs/common/error.h"
-#include "graspvs/eval/overlay.h"
-#include "graspvs/eval/plot.h"
+#include "graspvs/viz/overlay.h"
+#include "graspvs/viz/plot.h"
 #include "graspvs/train/checkpoint.h"
 
 namespace fs = std::filesystem;

@@ -70,7 +70,7 @@ TrainState RunTrainer(TrainTask& task, torch::optim::Optimizer& optimizer, const
                       const TrainOptions& t, const Config& cfg, const std::string& run_dir, bool resume) {
   Trainer trainer(task, optimizer, t.epochs, t.max_steps);
   if (resume) {
-    LoadCheckpoint(run_dir + "/checkpoints/last.pt", *task.model(), &optimizer, &trainer.state());
+    RestoreCheckpoint(run_dir + "/checkpoints/last.pt", *task.model(), optimizer, trainer.state());
     spdlog::info("resumed at epoch {} step {}", trainer.state().epoch, trainer.state().step);
   }
   trainer.AddHook(MakeMetricsHook(run_dir));

@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "graspvs/train/config.h"
-#include "graspvs/train/grasp_config.h"
+#include "graspvs/config/config.h"
+#include "graspvs/config/grasp_config.h"
 #include "graspvs/train/trainer.h"
 
 namespace graspvs {

@@ -12,9 +12,9 @@
 #include "graspvs/eval/vs_eval.h"
 #include "graspvs/models/grasp_net.h"
 #include "graspvs/models/vs_nets.h"
-#include "graspvs/serve/vs_predictor_impl.h"
+#include "graspvs/models/tensor_io.h"
 #include "graspvs/train/run.h"
-#include "graspvs/train/vs_config.h"
+#include "graspvs/config/vs_config.h"
 #include "graspvs/train/vs_loss.h"
 
 namespace graspvs {
@@ -48,8 +48,8 @@ class VsTask : public TrainTask {
     FillVsBatch(data_.ds, cache_, data_.splits.train, order_, begin, end, cfg_.scale, &batch_);
     wait_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     ++next_batch_;
-    const torch::Tensor d = VsInputTensor(batch_.desired.data(), batch_.size, batch_.width, batch_.height);
-    const torch::Tensor c = VsInputTensor(batch_.current.data(), batch_.size, batch_.width, batch_.height);
+    const torch::Tensor d = InputTensor(batch_.desired.data(), batch_.size, batch_.height, batch_.width);
+    const torch::Tensor c = InputTensor(batch_.current.data(), batch_.size, batch_.height, batch_.width);
     const torch::Tensor y = torch::from_blob(batch_.targets.data(), {batch_.size, 6});
     *loss = VsLoss(model_->forward(d, c), y, cfg_.loss, cfg_.loss_floor);
     *batch_size = batch_.size;
@@ -59,10 +59,12 @@ class VsTask : public TrainTask {
   double LastDataWaitSeconds() const override { return wait_; }
   nlohmann::json Validate() override {
     if (data_.splits.val.empty()) return {{"val_loss", nullptr}, {"score", 0.0}};
-    // The plain module (no snapshot), its outputs in SI units as any VsPredictor's.
-    VsPredictor p = MakeVsPredictor(model_, cfg_.model_name, cfg_.model, false, cfg_.scale);
-    const VsForward forward = [&p](const VsBatch& b) {
-      return p.PredictInputs(b.desired.data(), b.current.data(), b.size);
+    // The module as it is (eval mode), its outputs in SI units as any VsPredictor's.
+    const VsForward forward = [this](const VsBatch& b) {
+      torch::InferenceMode guard;
+      return VelocitiesFromOutput(model_->forward(InputTensor(b.desired.data(), b.size, b.height, b.width),
+                                                  InputTensor(b.current.data(), b.size, b.height, b.width)),
+                                  cfg_.scale);
     };
     const VsScore s = ScoreVsPairs(forward, data_.ds, cache_, data_.splits.val, cfg_.scale, cfg_.val_max_pairs);
     return {{"val_loss", s.mse()}, {"val_pairs", s.n}, {"score", -s.mse()}};

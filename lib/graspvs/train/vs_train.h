@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "graspvs/train/config.h"
+#include "graspvs/config/config.h"
 
 namespace graspvs {
 

@@ -1,4 +1,4 @@
-#include "graspvs/train/config.h"
+#include "graspvs/config/config.h"
 
 #include "graspvs/models/options.h"
 

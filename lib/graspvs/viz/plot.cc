@@ -1,4 +1,4 @@
-#include "graspvs/eval/plot.h"
+#include "graspvs/viz/plot.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "graspvs/eval/overlay.h"
+#include "graspvs/viz/overlay.h"
 
 #include <algorithm>
 #include <cstdio>

@@ -23,7 +23,4 @@ struct GraspPredictor::Impl {
 // A predictor that runs `model` as it is (eval mode, no copy): for validation during training.
 GraspPredictor PlainPredictor(GraspNet model, const CropOptions& crop, const GraspTargetCodec& codec);
 
-// NHWC floats -> a [n, 3, side, side] tensor in channels-last layout, without a copy.
-torch::Tensor InputTensor(const float* nhwc, int n, int side);
-
 }  // namespace graspvs

@@ -1,12 +1,12 @@
-#include "graspvs/train/config.h"
+#include "graspvs/config/config.h"
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
 
 #include "graspvs/sim/sim_config.h"
-#include "graspvs/train/grasp_config.h"
-#include "graspvs/train/vs_config.h"
+#include "graspvs/config/grasp_config.h"
+#include "graspvs/config/vs_config.h"
 #include "test_util.h"
 
 namespace graspvs {

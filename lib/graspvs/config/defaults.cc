@@ -1,6 +1,6 @@
 // Every config key and its default, in one place. Config files set only what differs; an
 // unknown key is an error. Values here are the paper's (Ribeiro et al. 2021) where it gives one.
-#include "graspvs/train/config.h"
+#include "graspvs/config/config.h"
 
 namespace graspvs {
 

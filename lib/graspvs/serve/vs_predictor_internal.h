@@ -29,7 +29,4 @@ struct VsPredictor::Impl {
 VsPredictor MakeVsPredictor(std::shared_ptr<VsNetImpl> model, const std::string& name, const VsNetOptions& options,
                             bool fast, const std::array<double, 2>& scale = {1, 1});
 
-// NHWC floats -> an [n, 3, h, w] tensor in channels-last layout, without a copy.
-torch::Tensor VsInputTensor(const float* nhwc, int n, int width, int height);
-
 }  // namespace graspvs

@@ -1,0 +1,73 @@
+#include "graspvs/config/grasp_config.h"
+
+namespace graspvs {
+
+std::string EvalOptions::Validate() const {
+  if (!(rule.max_angle_deg > 0 && rule.max_angle_deg <= 90))
+    return "eval.max_angle_deg must be in (0, 90]";
+  if (!(rule.min_jaccard >= 0 && rule.min_jaccard < 1)) return "eval.min_jaccard must be in [0, 1)";
+  if (overlays < 0) return "eval.overlays must be >= 0";
+  if (latency_runs < 1) return "eval.latency_runs must be >= 1";
+  return "";
+}
+
+std::string GraspTrainConfig::Validate() const {
+  if (data_root.empty()) return "data.root must name a Cornell-format folder";
+  for (const std::string& why : {split.Validate(), crop.Validate(), model.Validate(), augment.Validate(),
+                                 optim.Validate(), train.Validate()})
+    if (!why.empty()) return why;
+  if (model.input_size != crop.out_size) return "model.input_size must equal crop.out_size";
+  if (loss != "mse") return "train.loss must be mse for the grasp CNN (relative is for VS models)";
+  if (target != "fixed" && target != "nearest") return "train.target must be fixed or nearest";
+  return eval.Validate();
+}
+
+GraspTrainConfig ReadGraspConfig(const Config& c) {
+  GraspTrainConfig g;
+  g.seed = c.Get<uint64_t>("seed");
+  g.data_root = c.Get<std::string>("data.root");
+  g.split_file = c.Get<std::string>("data.split_file");
+  try {
+    g.split.mode = SplitModeFromString(c.Get<std::string>("data.split"));
+  } catch (const OptionError& e) {
+    throw c.Invalid("data.split", "must be iw or ow");
+  }
+  g.split.train = c.Get<double>("data.train_fraction");
+  g.split.val = c.Get<double>("data.val_fraction");
+  g.split.test = c.Get<double>("data.test_fraction");
+  g.split.seed = g.seed;
+
+  g.crop.window = c.Get<int>("crop.window");
+  g.crop.out_size = c.Get<int>("crop.out_size");
+  g.crop.stride = c.Get<double>("crop.stride");
+  g.crop.seed = g.seed;
+
+  g.model.name = c.Get<std::string>("model.name");
+  g.model.dropout = c.Get<double>("model.dropout");
+  g.model.input_size = g.crop.out_size;
+  g.model.angle = c.Get<std::string>("model.angle");
+
+  g.augment.rotation_deg = c.Get<double>("augment.rotation_deg");
+  g.augment.scale_min = c.Get<double>("augment.scale_min");
+  g.augment.scale_max = c.Get<double>("augment.scale_max");
+  g.augment.flip = c.Get<bool>("augment.flip");
+  g.augment.brightness = c.Get<double>("augment.brightness");
+  g.augment.contrast = c.Get<double>("augment.contrast");
+  g.augment.saturation = c.Get<double>("augment.saturation");
+
+  g.optim = ReadOptimOptions(c);
+  g.train = ReadTrainOptions(c);
+  g.loss = c.Get<std::string>("train.loss");
+  g.target = c.Get<std::string>("train.target");
+
+  g.eval.rule.max_angle_deg = c.Get<double>("eval.max_angle_deg");
+  g.eval.rule.min_jaccard = c.Get<double>("eval.min_jaccard");
+  g.eval.overlays = c.Get<int>("eval.overlays");
+  g.eval.latency_runs = c.Get<int>("eval.latency_runs");
+  c.Check(g.Validate());
+  // Derived, once valid: how the outputs are read (model.angle gave a known name).
+  g.codec = {static_cast<double>(g.crop.out_size), GraspAngleFromString(g.model.angle)};
+  return g;
+}
+
+}  // namespace graspvs

@@ -1,0 +1,46 @@
+// The typed, validated view of a grasp training config (the keys of defaults.cc). No LibTorch.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "graspvs/config/config.h"
+#include "graspvs/config/train_options.h"
+#include "graspvs/data/augment.h"
+#include "graspvs/data/crops.h"
+#include "graspvs/data/grasp_codec.h"
+#include "graspvs/data/splits.h"
+#include "graspvs/geometry/rectangle.h"
+#include "graspvs/models/options.h"
+
+namespace graspvs {
+
+struct EvalOptions {
+  SuccessRule rule;
+  int overlays = 8;
+  int latency_runs = 50;
+  std::string Validate() const;  // "" or "eval.<key> ..."
+};
+
+struct GraspTrainConfig {
+  uint64_t seed = 0;
+  std::string data_root = "datasets/cornell-sample";
+  std::string split_file;
+  SplitOptions split;
+  CropOptions crop;
+  AugmentOptions augment;
+  ModelOptions model;
+  GraspTargetCodec codec;  // from model.angle and crop.out_size
+  OptimOptions optim;
+  TrainOptions train;
+  std::string loss = "mse";       // train.loss: the grasp CNN trains on mse only
+  std::string target = "fixed";  // train.target: fixed | nearest
+  EvalOptions eval;
+  // Every part's Validate() in the order of the keys, then what ties parts together.
+  std::string Validate() const;
+};
+
+// Reads every key, then validates; a bad value is a ConfigError naming file, line and key.
+GraspTrainConfig ReadGraspConfig(const Config& c);
+
+}  // namespace graspvs

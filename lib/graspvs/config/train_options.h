@@ -1,0 +1,32 @@
+// The optim.* and train.* keys, shared by the grasp and the VS training configs.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "graspvs/config/config.h"
+
+namespace graspvs {
+
+struct OptimOptions {
+  std::string name = "nadam";  // nadam | adam
+  double lr = 0.002, beta1 = 0.9, beta2 = 0.999, eps = 1e-7, schedule_decay = 0.004;
+  std::string lr_schedule = "constant";  // constant (the paper) | cosine: lr * (1 + cos(pi s / S)) / 2
+  std::string Validate() const;          // "" or "optim.<key> ..."
+};
+
+struct TrainOptions {
+  int epochs = 30;
+  int batch_size = 144;
+  int64_t max_steps = 0;  // 0: no limit
+  int loader_workers = 1;
+  int log_every = 10;
+  int64_t checkpoint_every = 0;
+  std::string Validate() const;  // "" or "train.<key> ..."
+};
+
+// Read and validated (a bad value is a ConfigError naming file, line and key).
+OptimOptions ReadOptimOptions(const Config& c);
+TrainOptions ReadTrainOptions(const Config& c);
+
+}  // namespace graspvs

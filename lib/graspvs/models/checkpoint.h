@@ -1,0 +1,37 @@
+// The checkpoint file: one LibTorch archive holding the model's weights, the optimiser's state,
+// a metadata record and the resolved config. Reading it lives here, beside the models, so that
+// serving and evaluation need nothing of the trainer; writing it (and restoring the optimiser)
+// is the trainer's (train/checkpoint.h).
+#pragma once
+
+#include <torch/nn/module.h>
+#include <torch/serialize/input-archive.h>
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace graspvs {
+
+// The "format" field of the metadata record of every checkpoint graspvs writes.
+inline constexpr const char* kCheckpointFormat = "graspvs-checkpoint-1";
+
+// A checkpoint opened for reading, its metadata checked. Throws Error naming the path on a
+// missing file, a file that is not a LibTorch archive, or one that is not a graspvs checkpoint.
+struct CheckpointFile {
+  std::string path;
+  torch::serialize::InputArchive archive;
+  nlohmann::json meta;
+};
+CheckpointFile OpenCheckpoint(const std::string& path);
+
+// The resolved config stored in a checkpoint (to rebuild its model).
+std::string CheckpointConfig(const std::string& path);
+
+// Loads the model weights (nothing else). Throws Error naming the path when they do not fit.
+void LoadCheckpointWeights(const std::string& path, torch::nn::Module& model);
+void LoadCheckpointWeights(CheckpointFile& file, torch::nn::Module& model);
+
+// A --checkpoint argument: a .pt file, or a run folder (its checkpoints/best.pt).
+std::string ResolveCheckpoint(const std::string& path_or_run);
+
+}  // namespace graspvs
