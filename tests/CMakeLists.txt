@@ -13,11 +13,15 @@ add_executable(graspvs_core_tests
   data/crops_test.cc
   data/vs_scene_test.cc
   data/vs_dataset_test.cc
+  data/vs_batches_test.cc
+  data/vs_make_test.cc
   sim/servo_test.cc
   apps/cli_test.cc
   config/config_test.cc
+  config/defaults_test.cc
   data/grasp_codec_test.cc
   data/augment_test.cc
+  data/grasp_batches_test.cc
   eval/stats_test.cc
   serve/window_test.cc
 )
@@ -40,6 +44,8 @@ add_executable(graspvs_torch_tests
   train/vs_train_test.cc
   train/cv_test.cc
   train/grasp_loss_test.cc
+  eval/grasp_eval_test.cc
+  train/hooks_test.cc
   serve/grasp_engine_test.cc
   serve/vs_predictor_test.cc
 )

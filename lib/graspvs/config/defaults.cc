@@ -107,7 +107,7 @@ photometric:                # capture variation, seeded per view
   specular: 140             # glossy scenes: peak of the lamp's moving highlight
 # The closed loop (graspvs servo, graspvs grasp-bench): a simulated eye-in-hand camera.
 robot:
-  period_s: 0.0333333333    # control period (30 Hz): one rendered frame and one command each
+  period_s: 0.03333333333333333  # control period (1/30 s): one rendered frame and one command each
   max_linear: 0.25          # saturation of the commanded twist, m/s
   max_angular_deg: 45       # deg/s
   noise_linear: 0           # actuation noise, SD per axis, m/s

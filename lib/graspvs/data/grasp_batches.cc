@@ -116,6 +116,11 @@ void GraspBatchPrefetcher::Work() {
   }
 }
 
+int64_t GraspBatchPrefetcher::NextToStart() {
+  std::lock_guard<std::mutex> lock(mu_);
+  return next_to_make_;
+}
+
 bool GraspBatchPrefetcher::Next(GraspBatch* out) {
   std::unique_lock<std::mutex> lock(mu_);
   if (next_to_give_ >= num_batches_) return false;

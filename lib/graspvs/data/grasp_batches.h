@@ -74,6 +74,9 @@ class GraspBatchPrefetcher {
   bool Next(GraspBatch* out);
   // How long the last Next() waited for its batch: > 0 means the loader is the bottleneck.
   double LastWaitSeconds() const { return last_wait_; }
+  // The batch number the workers will start next: never more than 2 * workers past the batch
+  // Next() gives next (the back-pressure that bounds the loader's memory).
+  int64_t NextToStart();
 
  private:
   void Work();

@@ -24,14 +24,14 @@ VsSceneSpec ParseSceneSpec(const std::string& item);
 
 // The paper's pose sets: High, Mid, Low (index 0, 1, 2).
 struct PoseSets {
-  Pose6 reference{};
-  std::array<Pose6, 3> sd{};
-  std::array<int, 3> count{};  // views per set over all scenes
+  Pose6 reference{0.288, 0.344, 0.532, 175.8, -5.5, 90.0};
+  std::array<Pose6, 3> sd{{{0.080, 0.080, 0.080, 5, 5, 5}, {0.030, 0.030, 0.030, 2, 2, 2}, {0.010, 0.010, 0.005, 1, 1, 1}}};
+  std::array<int, 3> count{1992, 1890, 1680};  // views per set over all scenes
 };
 
 struct VsMakeOptions {
   uint64_t seed = 0;
-  std::vector<VsSceneSpec> scenes;
+  std::vector<VsSceneSpec> scenes;  // no default here: the photos are the config's (defaults.cc)
   TableOptions table;
   double min_visible = 0.6;
   CameraIntrinsics camera;

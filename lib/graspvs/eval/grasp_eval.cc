@@ -69,12 +69,19 @@ CropScore ScoreCrops(const GraspForward& forward, const CropOptions& crop, const
 std::vector<ImageScore> ScoreImages(GraspPredictor& predictor, const CornellDataset& ds,
                                     const ImageCache& cache, const std::vector<int>& image_indices,
                                     const SuccessRule& rule) {
+  return ScoreImages([&predictor](const cv::Mat& bgr) { return predictor.Predict(bgr); }, ds, cache,
+                     image_indices, rule);
+}
+
+std::vector<ImageScore> ScoreImages(const ImageGrasp& detect, const CornellDataset& ds,
+                                    const ImageCache& cache, const std::vector<int>& image_indices,
+                                    const SuccessRule& rule) {
   std::vector<ImageScore> out;
   out.reserve(image_indices.size());
   for (int i : image_indices) {
     ImageScore s;
     s.image = i;
-    s.pred = predictor.Predict(cache.Get(i));
+    s.pred = detect(cache.Get(i));
     s.match = MatchGrasp(ToCorners(s.pred), ds.images.at(i).positives, rule);
     out.push_back(s);
   }

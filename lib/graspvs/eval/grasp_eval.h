@@ -43,6 +43,11 @@ struct ImageScore {
   GraspRect pred;  // in the image's pixels
   GraspMatch match;
 };
+// A whole image (8-bit BGR) -> the grasp in its pixels: GraspPredictor::Predict, or any detector.
+using ImageGrasp = std::function<GraspRect(const cv::Mat& bgr)>;
+std::vector<ImageScore> ScoreImages(const ImageGrasp& detect, const CornellDataset& ds,
+                                    const ImageCache& cache, const std::vector<int>& image_indices,
+                                    const SuccessRule& rule);
 std::vector<ImageScore> ScoreImages(GraspPredictor& predictor, const CornellDataset& ds,
                                     const ImageCache& cache, const std::vector<int>& image_indices,
                                     const SuccessRule& rule);
