@@ -10,6 +10,7 @@ add_custom_target(check_layers
 add_library(graspvs_core
   graspvs/common/error.cc
   graspvs/common/rng.cc
+  graspvs/common/files.cc
   graspvs/geometry/rectangle.cc
   graspvs/geometry/pose.cc
   graspvs/geometry/camera.cc

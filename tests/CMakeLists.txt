@@ -5,6 +5,7 @@ include(GoogleTest)
 # Two binaries: what needs no LibTorch (fast to build) and what does; tests/ mirrors lib/graspvs/.
 add_executable(graspvs_core_tests
   test_util.cc
+  common/files_test.cc
   geometry/rectangle_test.cc
   geometry/pose_test.cc
   geometry/camera_test.cc

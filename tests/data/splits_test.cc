@@ -223,7 +223,7 @@ TEST(Folds, FileRoundTripAndValidation) {
   std::string rest;
   for (int id = 102; id <= 184; ++id) rest += "," + std::to_string(id);
   EXPECT_NE(error_of("{\"mode\": \"ow\", \"seed\": 0, \"folds\": [[100], [101" + rest + "]]}")
-                .find("object 0 is in folds 0 and 1"),
+                .find("object 0 is in both fold 0 and fold 1"),
             std::string::npos);
   EXPECT_NE(error_of("{\"mode\": \"iw\", \"seed\": 0, \"folds\": [[100], [101]]}").find("covers 2 of the 85"),
             std::string::npos);

@@ -153,7 +153,8 @@ TEST(Hooks, PlotDrawsTheLossCurve) {
   const cv::Mat png = cv::imread(dir / "loss.png");
   ASSERT_FALSE(png.empty());
   EXPECT_EQ(png.size(), cv::Size(900, 500));
-  EXPECT_FALSE(fs::exists(dir / "loss.png.tmp.png"));
+  for (const auto& e : fs::directory_iterator(dir.path()))  // no temporary file left behind
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
 }
 
 }  // namespace

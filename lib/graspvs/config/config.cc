@@ -1,5 +1,7 @@
 #include "graspvs/config/config.h"
 
+#include "graspvs/common/files.h"
+
 #include "graspvs/models/options.h"
 
 #include <cstdint>
@@ -233,14 +235,6 @@ std::string Config::Dump() const {
   return std::string(out.c_str()) + "\n";
 }
 
-void Config::Write(const std::string& path) const {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp);
-    f << Dump();
-    if (!f) throw Error("cannot write " + tmp);
-  }
-  std::filesystem::rename(tmp, path);
-}
+void Config::Write(const std::string& path) const { WriteTextFile(path, Dump()); }
 
 }  // namespace graspvs

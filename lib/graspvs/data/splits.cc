@@ -9,6 +9,7 @@
 #include <set>
 
 #include "graspvs/common/error.h"
+#include "graspvs/common/files.h"
 #include "graspvs/common/rng.h"
 
 namespace graspvs {
@@ -44,14 +45,41 @@ int UnitOf(const CornellImage& im, SplitMode mode) {
   return mode == SplitMode::kImageWise ? im.id : im.object_id;
 }
 
-void WriteJsonAtomically(const nlohmann::json& j, const std::string& path) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << j.dump(1) << '\n';
-    if (!out) throw Error("cannot write " + tmp);
+// The one check of a split or folds file against the dataset: every image id is in it, exactly
+// once, and (object-wise) no object spans two groups. `groups`: (name, ids), e.g. ("train", ...).
+void CheckPartition(const std::string& path, const CornellDataset& ds, SplitMode mode,
+                    const std::vector<std::pair<std::string, const std::vector<int>*>>& groups) {
+  std::map<int, std::string> where;  // image id -> group
+  std::map<int, std::string> object_where;
+  for (const auto& [name, ids] : groups) {
+    for (int id : *ids) {
+      const int idx = ds.IndexOf(id);
+      if (idx < 0)
+        throw DataError(path + ": image " + std::to_string(id) + " (" + name + ") is not in the dataset at " + ds.root);
+      if (!where.emplace(id, name).second)
+        throw DataError(path + ": image " + std::to_string(id) + " is in both " + where[id] + " and " + name);
+      if (mode == SplitMode::kObjectWise) {
+        const int obj = ds.images[idx].object_id;
+        auto [it, fresh] = object_where.emplace(obj, name);
+        if (!fresh && it->second != name)
+          throw DataError(path + ": object " + std::to_string(obj) + " is in both " + it->second + " and " + name +
+                          " (object-wise)");
+      }
+    }
   }
-  std::filesystem::rename(tmp, path);
+  if (where.size() != ds.images.size())
+    throw DataError(path + ": covers " + std::to_string(where.size()) + " of the " +
+                    std::to_string(ds.images.size()) + " images at " + ds.root);
+}
+
+nlohmann::json ReadPartitionFile(const std::string& path, const char* what) {
+  try {
+    return ReadJsonFile(path);
+  } catch (const ParseError&) {
+    throw ParseError(path, 0, std::string("not a ") + what + " (not JSON)");
+  } catch (const Error&) {
+    throw ParseError(path, 0, std::string("cannot open ") + what);
+  }
 }
 
 }  // namespace
@@ -160,15 +188,13 @@ Splits FoldSplits(const CornellDataset& ds, const Folds& folds, int k, double va
 }
 
 void WriteFolds(const Folds& f, const std::string& path) {
-  WriteJsonAtomically({{"mode", ToString(f.mode)}, {"seed", f.seed}, {"folds", f.images}}, path);
+  WriteJsonFile(path, {{"mode", ToString(f.mode)}, {"seed", f.seed}, {"folds", f.images}});
 }
 
 Folds ReadFolds(const std::string& path, const CornellDataset& ds) {
-  std::ifstream in(path);
-  if (!in) throw ParseError(path, 0, "cannot open folds file");
+  const nlohmann::json j = ReadPartitionFile(path, "folds file");
   Folds f;
   try {
-    const nlohmann::json j = nlohmann::json::parse(in);
     f.mode = SplitModeFromString(j.at("mode").get<std::string>());
     f.seed = j.at("seed").get<uint64_t>();
     f.images = j.at("folds").get<std::vector<std::vector<int>>>();
@@ -178,45 +204,27 @@ Folds ReadFolds(const std::string& path, const CornellDataset& ds) {
     throw ParseError(path, 0, e.what());
   }
   if (f.size() < 2) throw ParseError(path, 0, "needs at least 2 folds");
-  std::map<int, int> fold_of_image, fold_of_object;
+  std::vector<std::string> names;
   for (int k = 0; k < f.size(); ++k) {
     if (f.images[k].empty()) throw DataError(path + ": fold " + std::to_string(k) + " is empty");
-    for (int id : f.images[k]) {
-      const int idx = ds.IndexOf(id);
-      if (idx < 0)
-        throw DataError(path + ": image " + std::to_string(id) + " (fold " + std::to_string(k) +
-                        ") is not in the dataset at " + ds.root);
-      if (!fold_of_image.emplace(id, k).second)
-        throw DataError(path + ": image " + std::to_string(id) + " is in folds " +
-                        std::to_string(fold_of_image[id]) + " and " + std::to_string(k));
-      if (f.mode == SplitMode::kObjectWise) {
-        const int obj = ds.images[idx].object_id;
-        auto [it, fresh] = fold_of_object.emplace(obj, k);
-        if (!fresh && it->second != k)
-          throw DataError(path + ": object " + std::to_string(obj) + " is in folds " +
-                          std::to_string(it->second) + " and " + std::to_string(k));
-      }
-    }
-    std::sort(f.images[k].begin(), f.images[k].end());
+    names.push_back("fold " + std::to_string(k));
   }
-  if (fold_of_image.size() != ds.images.size())
-    throw DataError(path + ": covers " + std::to_string(fold_of_image.size()) + " of the " +
-                    std::to_string(ds.images.size()) + " images at " + ds.root);
+  std::vector<std::pair<std::string, const std::vector<int>*>> groups;
+  for (int k = 0; k < f.size(); ++k) groups.emplace_back(names[k], &f.images[k]);
+  CheckPartition(path, ds, f.mode, groups);
+  for (auto& fold : f.images) std::sort(fold.begin(), fold.end());
   return f;
 }
 
 void WriteSplits(const Splits& s, const std::string& path) {
-  WriteJsonAtomically({{"mode", ToString(s.mode)}, {"seed", s.seed}, {"train", s.train},
-                       {"val", s.val}, {"test", s.test}},
-                      path);
+  WriteJsonFile(path, {{"mode", ToString(s.mode)}, {"seed", s.seed}, {"train", s.train},
+                       {"val", s.val}, {"test", s.test}});
 }
 
 Splits ReadSplits(const std::string& path, const CornellDataset& ds) {
-  std::ifstream in(path);
-  if (!in) throw ParseError(path, 0, "cannot open split file");
+  const nlohmann::json j = ReadPartitionFile(path, "split file");
   Splits s;
   try {
-    const nlohmann::json j = nlohmann::json::parse(in);
     s.mode = SplitModeFromString(j.at("mode").get<std::string>());
     s.seed = j.at("seed").get<uint64_t>();
     s.train = j.at("train").get<std::vector<int>>();
@@ -227,29 +235,7 @@ Splits ReadSplits(const std::string& path, const CornellDataset& ds) {
   } catch (const OptionError& e) {
     throw ParseError(path, 0, e.what());
   }
-  std::map<int, std::string> where;  // image id -> split
-  std::map<int, std::string> object_where;
-  for (const std::string name : {"train", "val", "test"}) {
-    for (int id : s.Get(name)) {
-      const int idx = ds.IndexOf(id);
-      if (idx < 0)
-        throw DataError(path + ": image " + std::to_string(id) + " (" + name +
-                        ") is not in the dataset at " + ds.root);
-      if (!where.emplace(id, name).second)
-        throw DataError(path + ": image " + std::to_string(id) + " is in both " + where[id] +
-                        " and " + name);
-      if (s.mode == SplitMode::kObjectWise) {
-        const int obj = ds.images[idx].object_id;
-        auto [it, fresh] = object_where.emplace(obj, name);
-        if (!fresh && it->second != name)
-          throw DataError(path + ": object " + std::to_string(obj) + " is in both " +
-                          it->second + " and " + name + " (object-wise split)");
-      }
-    }
-  }
-  if (where.size() != ds.images.size())
-    throw DataError(path + ": covers " + std::to_string(where.size()) + " of the " +
-                    std::to_string(ds.images.size()) + " images at " + ds.root);
+  CheckPartition(path, ds, s.mode, {{"train", &s.train}, {"val", &s.val}, {"test", &s.test}});
   for (auto* v : {&s.train, &s.val, &s.test}) std::sort(v->begin(), v->end());
   return s;
 }

@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "graspvs/common/error.h"
+#include "graspvs/common/files.h"
 
 namespace fs = std::filesystem;
 
@@ -41,10 +42,8 @@ void SaveCheckpoint(const std::string& path, torch::nn::Module& model,
     std::lock_guard<std::mutex> lock(CpuGenerator().mutex());
     archive.write("rng", CpuGenerator().get_state(), /*is_buffer=*/true);
   }
-  const std::string tmp = path + ".tmp";
   fs::create_directories(fs::path(path).parent_path());
-  archive.save_to(tmp);
-  fs::rename(tmp, path);
+  WriteAtomically(path, [&](const std::string& tmp) { archive.save_to(tmp); });
 }
 
 void RestoreCheckpoint(const std::string& path, torch::nn::Module& model,

@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "graspvs/common/error.h"
+#include "graspvs/common/files.h"
 #include "graspvs/data/cornell.h"
 #include "graspvs/data/grasp_batches.h"
 #include "graspvs/data/splits.h"
@@ -34,24 +35,6 @@ std::string CvOptions::Validate() const {
 
 namespace {
 
-void WriteJson(const nlohmann::json& j, const std::string& path) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << j.dump(1) << '\n';
-    if (!out) throw Error("cannot write " + tmp);
-  }
-  fs::rename(tmp, path);
-}
-
-nlohmann::json ReadJson(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error("cannot read " + path);
-  const auto j = nlohmann::json::parse(in, nullptr, false);
-  if (j.is_discarded()) throw ParseError(path, 0, "not JSON");
-  return j;
-}
-
 std::string FoldDir(const std::string& out, int k) { return out + "/fold_" + std::to_string(k); }
 
 // Trains fold k (or resumes it) and scores its images; the score is written last, so a fold
@@ -59,7 +42,7 @@ std::string FoldDir(const std::string& out, int k) { return out + "/fold_" + std
 nlohmann::json RunFold(const Config& cfg, const GraspTrainConfig& g, const CornellDataset& ds,
                        const ImageCache& cache, const Folds& folds, int k, const std::string& out) {
   const std::string dir = FoldDir(out, k), score_path = dir + "/score.json";
-  if (fs::exists(score_path)) return ReadJson(score_path);
+  if (fs::exists(score_path)) return ReadJsonFile(score_path);
   const auto t0 = std::chrono::steady_clock::now();
   nlohmann::json trained;
   bool resumed = false;
@@ -102,7 +85,7 @@ nlohmann::json RunFold(const Config& cfg, const GraspTrainConfig& g, const Corne
                                 {"resumed", resumed},
                                 {"steps", trained.value("steps", 0)},
                                 {"per_image", images}};
-  WriteJson(score, score_path);
+  WriteJsonFile(score_path, score);
   spdlog::info("cv: fold {}/{}: {}/{} images correct ({:.0f} s of training)", k + 1, folds.size(),
                correct, scores.size(), train_seconds);
   return score;
@@ -201,7 +184,7 @@ nlohmann::json Run(const Config& cfg, const CvOptions& o, const std::string& out
                                  {"per_fold", per_fold},
                                  {"train_seconds", train_seconds},
                                  {"out", out}};
-  WriteJson(result, out + "/cv.json");
+  WriteJsonFile(out + "/cv.json", result);
   return result;
 }
 

@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "graspvs/common/error.h"
+#include "graspvs/common/files.h"
 #include "graspvs/common/rng.h"
 
 namespace graspvs {
@@ -75,10 +76,16 @@ cv::Mat CropPreview(const CornellDataset& ds, const std::vector<CropInstance>& i
 }
 
 void WriteImage(const std::string& path, const cv::Mat& image) {
-  const std::filesystem::path p(path);
-  const std::string tmp = (p.parent_path() / ("." + p.filename().string() + ".tmp.png")).string();
-  if (image.empty() || !cv::imwrite(tmp, image)) throw Error("cannot write image " + path);
-  std::filesystem::rename(tmp, path);
+  // The temporary name keeps the extension: it picks the format (a .jpg is JPEG).
+  WriteAtomically(path, [&](const std::string& tmp) {
+    bool ok = false;
+    try {
+      ok = !image.empty() && cv::imwrite(tmp, image);
+    } catch (const cv::Exception& e) {
+      throw Error("cannot write image " + path + ": " + e.err);
+    }
+    if (!ok) throw Error("cannot write image " + path);
+  });
 }
 
 }  // namespace graspvs
