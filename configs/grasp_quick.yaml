@@ -4,7 +4,8 @@
 # so that the run sees every training image many times in few steps; and what cross-validation
 # chose for a small dataset (docs/training.md, row "all"): every crop rotated by any angle, scaled,
 # mirrored and colour-jittered each epoch, trained toward the positive nearest its prediction,
-# the angle as (cos 2t, sin 2t). configs/grasp_sample.yaml trains the same recipe twice as long.
+# the angle as (cos 2t, sin 2t), and a whole image predicted as the mean over 16 turned and
+# mirrored views. configs/grasp_sample.yaml trains the same recipe twice as long.
 data:
   root: datasets/cornell-sample
   split: iw
@@ -26,3 +27,6 @@ augment:
   brightness: 0.1
   contrast: 0.2
   saturation: 0.2
+predict:                    # a whole image: the window under 8 rotations x 2 mirrors, the answers averaged
+  rotations: 8              # (chosen by cross-validation: docs/training.md, "test-time views")
+  mirror: true

@@ -3,7 +3,8 @@
 # by a test image. Beyond the paper's recipe (configs/grasp_paper_sample.yaml): every crop is
 # rotated by any angle, scaled, mirrored and colour-jittered each epoch; it trains toward the
 # positive nearest its prediction; the angle is encoded as (cos 2t, sin 2t); the learning rate
-# decays on a cosine; 16 epochs of the quick config's crop grid. Trains on the whole sample
+# decays on a cosine; 16 epochs of the quick config's crop grid; a whole image is predicted as the
+# mean over 16 turned and mirrored views. Trains on the whole sample
 # (one object held out to pick checkpoints/best.pt), so it has no test split: its accuracy on
 # new objects is the cross-validation's. About 8 minutes on 2 cores.
 #
@@ -32,3 +33,6 @@ augment:
   brightness: 0.1
   contrast: 0.2
   saturation: 0.2
+predict:                    # a whole image: the window under 8 rotations x 2 mirrors, the answers averaged
+  rotations: 8              # (chosen by cross-validation: docs/training.md, "test-time views")
+  mirror: true

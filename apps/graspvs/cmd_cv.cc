@@ -11,7 +11,7 @@ namespace graspvs::app {
 void RegisterCv(CLI::App& root) {
   auto* cmd = root.add_subcommand(
       "cv", "cross-validate the grasp recipe: K folds of objects (or images), every image scored once, whole");
-  static std::string config, out, resume;
+  static std::string config, out, resume, rescore;
   static std::vector<std::string> sets;
   static CvOptions options;
   static bool json = false;
@@ -22,10 +22,16 @@ void RegisterCv(CLI::App& root) {
   cmd->add_option("--folds-file", options.folds_file, "reuse a folds.json from another cv folder");
   cmd->add_option("--out", out, "a new cv folder");
   cmd->add_option("--resume", resume, "continue the cv in this folder (scored folds are kept)");
+  cmd->add_option("--rescore", rescore,
+                  "score a finished cv's fold models again into --out, under --set predict.* (nothing trains)");
   cmd->add_flag("--json", json, "print one JSON object");
   cmd->callback([] {
     nlohmann::json r;
-    if (!resume.empty()) {
+    if (!rescore.empty()) {
+      if (!config.empty() || !resume.empty() || out.empty())
+        throw OptionError("--rescore FROM takes --out NEW and --set predict.*=...: drop --config and --resume");
+      r = RescoreCrossValidation(rescore, sets, out);
+    } else if (!resume.empty()) {
       if (!config.empty() || !sets.empty() || !out.empty())
         throw OptionError("--resume uses the cv folder's own config.yaml and folds.json: drop --config, --set, --out");
       r = ResumeCrossValidation(resume);

@@ -202,6 +202,15 @@ TEST(Cli, CvJsonAndErrors) {
   EXPECT_EQ(too_many.exit_code, 1);
   EXPECT_NE(too_many.err.find("--folds 40 is more than the 23 objects"), std::string::npos) << too_many.err;
   EXPECT_FALSE(std::filesystem::exists(t / "x"));
+  // --rescore: the fold models scored again under test-time views, into a new folder.
+  const auto re = RunGraspvs("--threads 1 -q cv --rescore " + (t / "cv") + " --set predict.rotations=2 --set predict.mirror=true --out " +
+                             (t / "re") + " --json");
+  ASSERT_EQ(re.exit_code, 0) << re.err;
+  EXPECT_EQ(nlohmann::json::parse(re.out)["test_time_views"], 4);
+  const auto re_bad = RunGraspvs("-q cv --rescore " + (t / "cv") + " --set train.epochs=3 --out " + (t / "re2"));
+  EXPECT_EQ(re_bad.exit_code, 1);
+  EXPECT_NE(re_bad.err.find("a rescore changes only how the trained models are scored"), std::string::npos) << re_bad.err;
+  EXPECT_FALSE(std::filesystem::exists(t / "re2"));
 }
 
 // A run that trains on every image (configs/grasp_sample.yaml) has no test split: eval says so.

@@ -34,6 +34,8 @@ TEST(Defaults, GraspConfigIsTheStructs) {
   EXPECT_FIELD(r, augment.brightness);
   EXPECT_FIELD(r, augment.contrast);
   EXPECT_FIELD(r, augment.saturation);
+  EXPECT_FIELD(r, predict.rotations);
+  EXPECT_FIELD(r, predict.mirror);
   EXPECT_FIELD(r, model.name);
   EXPECT_FIELD(r, model.input_size);
   EXPECT_FIELD(r, model.dropout);

@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "graspvs/common/error.h"
 #include "graspvs/common/rng.h"
 #include "graspvs/data/grasp_batches.h"
 #include "test_util.h"
@@ -178,6 +179,60 @@ TEST(GraspBatches, AllTargetsHoldEveryPositive) {
     const auto t = g.codec.Encode(FromCorners(labels[index[b.instances[i]].target]));
     for (int d = 0; d < 6; ++d) ASSERT_FLOAT_EQ(b.targets[i * 6 + d], t[d]);
   }
+}
+
+TEST(TestTimeAugment, ViewsAreTheMapsOfTheWindow) {
+  // A dark window with one bright pixel: in every view the pixel sits where the view's map puts it.
+  cv::Mat in(224, 224, CV_8UC3, cv::Scalar(0, 0, 0));
+  in.at<cv::Vec3b>(50, 170) = {255, 255, 255};  // (x, y) = (170, 50)
+  const TestTimeAugment t{8, true};
+  EXPECT_EQ(t.Views(), 16);
+  std::vector<std::array<double, 6>> maps;
+  const auto views = TestTimeViews(in, t, &maps);
+  ASSERT_EQ(views.size(), 16u);
+  ASSERT_EQ(maps.size(), 16u);
+  EXPECT_EQ(cv::norm(views[0], in, cv::NORM_INF), 0);  // the input itself first
+  for (size_t i = 0; i < views.size(); ++i) {
+    const auto& A = maps[i];
+    const double x = A[0] * 170 + A[1] * 50 + A[2], y = A[3] * 170 + A[4] * 50 + A[5];
+    cv::Point peak;
+    cv::Mat grey;
+    cv::cvtColor(views[i], grey, cv::COLOR_BGR2GRAY);
+    cv::minMaxLoc(grey, nullptr, nullptr, nullptr, &peak);
+    EXPECT_LE(std::hypot(peak.x - x, peak.y - y), 1.0) << "view " << i;
+  }
+  // View 2 is the quarter turn, view 8 the mirror: exact pixel moves.
+  EXPECT_NEAR(maps[2][0], 0, 1e-12);
+  EXPECT_NEAR(maps[8][0], -1, 1e-12);
+}
+
+TEST(TestTimeAugment, MergeUndoesEachViewsMap) {
+  const TestTimeAugment t{8, true};
+  const cv::Mat in(224, 224, CV_8UC3, cv::Scalar(0, 0, 0));
+  std::vector<std::array<double, 6>> maps;
+  TestTimeViews(in, t, &maps);
+  const GraspRect truth{120.5, 90.25, 50, 20, 0.3};
+  const Corners c = ToCorners(truth);
+  std::vector<GraspRect> seen;  // the rectangle as each view shows it: a perfect network's answers
+  for (const auto& A : maps) {
+    Corners v;
+    for (int q = 0; q < 4; ++q) v[q] = Point2{A[0] * c[q].x + A[1] * c[q].y + A[2], A[3] * c[q].x + A[4] * c[q].y + A[5]};
+    seen.push_back(FromCorners(v));
+  }
+  const GraspRect m = MergeTestTimeViews(seen, maps);
+  EXPECT_NEAR(m.x, truth.x, 1e-9);
+  EXPECT_NEAR(m.y, truth.y, 1e-9);
+  EXPECT_NEAR(m.w, truth.w, 1e-9);
+  EXPECT_NEAR(m.h, truth.h, 1e-9);
+  EXPECT_NEAR(std::remainder(m.theta - truth.theta, M_PI), 0, 1e-9);
+  // Two views that disagree by 90 degrees in angle average their centres.
+  const std::vector<std::array<double, 6>> id = {maps[0], maps[0]};
+  const GraspRect a{100, 100, 40, 20, 0.2}, b{110, 100, 40, 20, 0.2};
+  EXPECT_NEAR(MergeTestTimeViews({a, b}, id).x, 105, 1e-9);
+  EXPECT_THROW(MergeTestTimeViews({a}, id), Error);
+  const TestTimeAugment none{0, false};
+  EXPECT_EQ(none.Validate().rfind("predict.rotations", 0), 0u) << none.Validate();
+  EXPECT_EQ(TestTimeAugment().Validate(), "");
 }
 
 }  // namespace

@@ -108,6 +108,28 @@ TEST_F(Cv, ImageWiseFoldsAndReusedFoldFiles) {
   EXPECT_EQ(Read(t / "again/folds.json"), Read(t / "iw/folds.json"));
 }
 
+TEST_F(Cv, RescoreScoresTheSameModelsUnderOtherTestTimeViews) {
+  test::TempDir t;
+  const nlohmann::json r = CrossValidate(Tiny(), CvOptions{2, "ow", ""}, t / "cv");
+  // No change: the same scores, image by image, and nothing trained.
+  const nlohmann::json same = RescoreCrossValidation(t / "cv", {}, t / "same");
+  EXPECT_EQ(same["correct"], r["correct"]);
+  EXPECT_EQ(Read(t / "same/fold_1/score.json")["per_image"], Read(t / "cv/fold_1/score.json")["per_image"]);
+  EXPECT_FALSE(fs::exists(t / "same/fold_0/checkpoints"));
+  EXPECT_EQ(Read(t / "same/fold_0/score.json")["model"], t / "cv/fold_0");
+  EXPECT_EQ(same["train_seconds"], r["train_seconds"]);
+  // 4 rotations: each fold's predictions change (a tiny model is not rotation-invariant).
+  const nlohmann::json turned = RescoreCrossValidation(t / "cv", {"predict.rotations=4"}, t / "turned");
+  EXPECT_EQ(turned["test_time_views"], 4);
+  EXPECT_EQ(turned["images"], 85);
+  EXPECT_NE(Read(t / "turned/fold_0/score.json")["per_image"], Read(t / "cv/fold_0/score.json")["per_image"]);
+  // Only scoring keys; never over a folder; only a finished cv.
+  EXPECT_THROW(RescoreCrossValidation(t / "cv", {"train.epochs=3"}, t / "x"), OptionError);
+  EXPECT_THROW(RescoreCrossValidation(t / "cv", {}, t / "turned"), Error);
+  fs::remove(t / "cv/fold_1/score.json");
+  EXPECT_THROW(RescoreCrossValidation(t / "cv", {}, t / "y"), Error);
+}
+
 TEST_F(Cv, BadInputFailsBeforeAnyTraining) {
   test::TempDir t;
   auto error_of = [&](const Config& cfg, const CvOptions& o) {

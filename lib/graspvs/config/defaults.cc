@@ -139,6 +139,9 @@ grasp_bench:                # the paper's dynamic-grasping protocol (graspvs gra
   width_m: 0.555            # the photo's width on the table: Cornell's scale in the grasp window
   max_error_mm: 10          # the VS must end this close (position)...
   max_error_deg: 3          # ...and this close (each angle) before the grasp
+predict:                    # grasp CNN on a whole image (predict, eval's image scores, cv, grasp-bench)
+  rotations: 1              # test-time augmentation: the window also seen turned by k * 360 / rotations deg...
+  mirror: false             # ...and each of those mirrored; the answer is the views' mean (1, false: off)
 eval:
   max_angle_deg: 30
   min_jaccard: 0.25

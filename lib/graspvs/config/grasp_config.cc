@@ -14,7 +14,7 @@ std::string EvalOptions::Validate() const {
 std::string GraspTrainConfig::Validate() const {
   if (data_root.empty()) return "data.root must name a Cornell-format folder";
   for (const std::string& why : {split.Validate(), crop.Validate(), model.Validate(), augment.Validate(),
-                                 optim.Validate(), train.Validate()})
+                                 predict.Validate(), optim.Validate(), train.Validate()})
     if (!why.empty()) return why;
   if (model.input_size != crop.out_size) return "model.input_size must equal crop.out_size";
   if (loss != "mse") return "train.loss must be mse for the grasp CNN (relative is for VS models)";
@@ -54,6 +54,9 @@ GraspTrainConfig ReadGraspConfig(const Config& c) {
   g.augment.brightness = c.Get<double>("augment.brightness");
   g.augment.contrast = c.Get<double>("augment.contrast");
   g.augment.saturation = c.Get<double>("augment.saturation");
+
+  g.predict.rotations = c.Get<int>("predict.rotations");
+  g.predict.mirror = c.Get<bool>("predict.mirror");
 
   g.optim = ReadOptimOptions(c);
   g.train = ReadTrainOptions(c);

@@ -29,6 +29,7 @@ struct GraspTrainConfig {
   SplitOptions split;
   CropOptions crop;
   AugmentOptions augment;
+  TestTimeAugment predict;  // predict.*: how a whole image is predicted
   ModelOptions model;
   GraspTargetCodec codec;  // from model.angle and crop.out_size
   OptimOptions optim;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
+#include "graspvs/common/error.h"
 #include "graspvs/common/rng.h"
 
 namespace graspvs {
@@ -101,6 +102,65 @@ cv::Mat AugmentedCrop(const cv::Mat& image, const CornellImage& im, const CropIn
   }
   if (a.Photometric()) Photometric(out, a, rng);
   return out;
+}
+
+std::string TestTimeAugment::Validate() const {
+  if (rotations < 1 || rotations > 64) return "predict.rotations must be in [1, 64]";
+  return "";
+}
+
+std::vector<cv::Mat> TestTimeViews(const cv::Mat& input, const TestTimeAugment& t,
+                                   std::vector<std::array<double, 6>>* maps) {
+  const double c = (input.cols - 1) / 2.0;  // the centre, in warpAffine's pixel coordinates
+  std::vector<cv::Mat> views;
+  maps->clear();
+  for (int m = 0; m < (t.mirror ? 2 : 1); ++m) {
+    for (int r = 0; r < t.rotations; ++r) {
+      const double a = 2 * M_PI * r / t.rotations, ca = std::cos(a), sa = std::sin(a);
+      // view = R (M p - c) + c, where M mirrors x about the centre (p.x -> 2c - p.x).
+      const double sx = m ? -1 : 1;
+      const std::array<double, 6> A = {ca * sx, sa, c - ca * c - sa * c + (m ? ca * 2 * c : 0),
+                                       -sa * sx, ca, c + sa * c - ca * c - (m ? sa * 2 * c : 0)};
+      cv::Mat v;
+      if (m == 0 && r == 0) {
+        v = input;
+      } else {
+        const cv::Matx23d M(A[0], A[1], A[2], A[3], A[4], A[5]);
+        cv::warpAffine(input, v, M, input.size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+      }
+      views.push_back(v);
+      maps->push_back(A);
+    }
+  }
+  return views;
+}
+
+GraspRect MergeTestTimeViews(const std::vector<GraspRect>& predictions,
+                             const std::vector<std::array<double, 6>>& maps) {
+  if (predictions.empty() || predictions.size() != maps.size())
+    throw Error("test-time augmentation: " + std::to_string(predictions.size()) + " predictions for " +
+                std::to_string(maps.size()) + " views");
+  double x = 0, y = 0, w = 0, h = 0, c2 = 0, s2 = 0;
+  for (size_t i = 0; i < predictions.size(); ++i) {
+    const std::array<double, 6>& A = maps[i];
+    // The inverse of the map [a b; d e] p + (tx, ty), applied to the corners.
+    const double det = A[0] * A[4] - A[1] * A[3];
+    Corners back;
+    const Corners view = ToCorners(predictions[i]);
+    for (int q = 0; q < 4; ++q) {
+      const double u = view[q].x - A[2], v = view[q].y - A[5];
+      back[q] = Point2{(A[4] * u - A[1] * v) / det, (-A[3] * u + A[0] * v) / det};
+    }
+    const GraspRect r = FromCorners(back);
+    x += r.x;
+    y += r.y;
+    w += r.w;
+    h += r.h;
+    c2 += std::cos(2 * r.theta);
+    s2 += std::sin(2 * r.theta);
+  }
+  const double n = static_cast<double>(predictions.size());
+  return {x / n, y / n, w / n, h / n, 0.5 * std::atan2(s2, c2)};
 }
 
 }  // namespace graspvs

@@ -6,12 +6,14 @@
 // No LibTorch.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "graspvs/data/cornell.h"
 #include "graspvs/data/crops.h"
+#include "graspvs/geometry/rectangle.h"
 
 namespace cv {
 class Mat;
@@ -40,5 +42,23 @@ struct AugmentOptions {
 cv::Mat AugmentedCrop(const cv::Mat& image, const CornellImage& im, const CropInstance& instance,
                       const CropOptions& crop, const AugmentOptions& augment, uint64_t draw_seed,
                       std::vector<Corners>* labels);
+
+// Test-time augmentation (predict.*): the network sees its input window under `rotations`
+// rotations by k * 360 / rotations degrees about the centre (and each of them mirrored too, with
+// mirror); every answer is mapped back to the window, and the prediction is their mean (centre,
+// width and height; the angle by its doubled-angle vector, as a grasp is the same turned by 180).
+// A model trained under rotation_deg 180 and flip sees nothing new. 1 and false: off.
+struct TestTimeAugment {
+  int rotations = 1;
+  bool mirror = false;
+  int Views() const { return rotations * (mirror ? 2 : 1); }
+  std::string Validate() const;  // empty when valid, else "predict.<key> ..."
+};
+
+// The Views() inputs for `input` (a square 8-bit BGR window), in a fixed order: input (as is)
+// first. `maps` receives each view's 2x3 affine map, input pixels -> view pixels.
+std::vector<cv::Mat> TestTimeViews(const cv::Mat& input, const TestTimeAugment& t, std::vector<std::array<double, 6>>* maps);
+// The mean of the views' predictions (in view pixels), each mapped back to input pixels.
+GraspRect MergeTestTimeViews(const std::vector<GraspRect>& predictions, const std::vector<std::array<double, 6>>& maps);
 
 }  // namespace graspvs

@@ -145,6 +145,7 @@ nlohmann::json EvaluateGrasp(GraspPredictor& predictor, const GraspTrainConfig& 
       {"instances", {{"count", inst.n}, {"accuracy", inst.accuracy}, {"loss", inst.loss}}},
       {"images", {{"count", test.size()}, {"accuracy", correct / n_img}, {"mean_best_jaccard", jaccard_sum / n_img}}},
       {"latency_ms", latency},
+      {"test_time_views", predictor.test_time().Views()},
       {"fps", 1000.0 / latency},
       {"seconds", seconds},
       {"overlays", out_dir},

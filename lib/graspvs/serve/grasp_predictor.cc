@@ -39,6 +39,7 @@ GraspPredictor GraspPredictor::FromCheckpoint(const std::string& path_or_run, bo
   model->eval();
   GraspPredictor p = PlainPredictor(model, g.crop, g.codec);
   p.impl_->checkpoint = path;
+  p.impl_->tta = g.predict;
   if (fast) p.impl_->forward = CompileGraspNet(model);
   return p;
 }
@@ -55,6 +56,11 @@ GraspPredictor GraspPredictor::Untrained(bool fast) {
 
 const CropOptions& GraspPredictor::crop() const { return impl_->crop; }
 const GraspTargetCodec& GraspPredictor::codec() const { return impl_->codec; }
+const TestTimeAugment& GraspPredictor::test_time() const { return impl_->tta; }
+void GraspPredictor::SetTestTime(const TestTimeAugment& t) {
+  if (const std::string why = t.Validate(); !why.empty()) throw OptionError(why);
+  impl_->tta = t;
+}
 const std::string& GraspPredictor::checkpoint() const { return impl_->checkpoint; }
 
 std::vector<GraspRect> GraspPredictor::PredictInputs(const float* nhwc, int n,
@@ -74,19 +80,30 @@ std::vector<GraspRect> GraspPredictor::PredictInputs(const float* nhwc, int n,
 GraspRect GraspPredictor::Predict(const cv::Mat& bgr) {
   const CropOptions& crop = impl_->crop;
   const InputWindow w = CentredWindow(bgr.cols, bgr.rows, crop);
-  std::vector<float> input(static_cast<size_t>(crop.out_size) * crop.out_size * 3);
-  ImageToInput(CutWindow(bgr, w, crop), input.data());
-  return WindowToImage(PredictInputs(input.data(), 1)[0], w, crop);
+  const size_t per = static_cast<size_t>(crop.out_size) * crop.out_size * 3;
+  const cv::Mat window = CutWindow(bgr, w, crop);
+  if (impl_->tta.Views() == 1) {
+    std::vector<float> input(per);
+    ImageToInput(window, input.data());
+    return WindowToImage(PredictInputs(input.data(), 1)[0], w, crop);
+  }
+  std::vector<std::array<double, 6>> maps;
+  const std::vector<cv::Mat> views = TestTimeViews(window, impl_->tta, &maps);
+  std::vector<float> input(per * views.size());
+  for (size_t i = 0; i < views.size(); ++i) ImageToInput(views[i], input.data() + per * i);
+  const auto rects = PredictInputs(input.data(), static_cast<int>(views.size()));
+  return WindowToImage(MergeTestTimeViews(rects, maps), w, crop);
 }
 
 double GraspPredictor::MedianLatencyMs(int runs) {
   const int side = impl_->crop.out_size;
-  std::vector<float> input(static_cast<size_t>(side) * side * 3, 0.1f);
-  for (int i = 0; i < 5; ++i) PredictInputs(input.data(), 1);  // warm-up
+  const int views = impl_->tta.Views();  // one prediction's forward: all its views in one batch
+  std::vector<float> input(static_cast<size_t>(side) * side * 3 * views, 0.1f);
+  for (int i = 0; i < 5; ++i) PredictInputs(input.data(), views);  // warm-up
   std::vector<double> ms;
   for (int i = 0; i < runs; ++i) {
     const auto t0 = std::chrono::steady_clock::now();
-    PredictInputs(input.data(), 1);
+    PredictInputs(input.data(), views);
     ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
   std::nth_element(ms.begin(), ms.begin() + ms.size() / 2, ms.end());

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "graspvs/data/augment.h"
 #include "graspvs/data/crops.h"
 #include "graspvs/data/grasp_codec.h"
 #include "graspvs/geometry/rectangle.h"
@@ -30,13 +31,17 @@ class GraspPredictor {
 
   const CropOptions& crop() const;
   const GraspTargetCodec& codec() const;  // the raw outputs' meaning
+  const TestTimeAugment& test_time() const;  // predict.*: the views Predict() averages
+  void SetTestTime(const TestTimeAugment& t);  // throws OptionError on an invalid one
   const std::string& checkpoint() const;
   // Rectangles in input pixels for n inputs laid out NHWC (normalised by ImageToInput).
   // `raw`, when given, receives the raw outputs (codec().Dims() per input).
   std::vector<GraspRect> PredictInputs(const float* nhwc, int n, std::vector<float>* raw = nullptr);
-  // One image of any size (8-bit BGR): the rectangle in that image's pixels.
+  // One image of any size (8-bit BGR): the rectangle in that image's pixels (the mean over the
+  // test-time views when the checkpoint's config asks for them).
   GraspRect Predict(const cv::Mat& bgr);
-  // Median wall time (ms) of a batch-1 forward after warm-up, over `runs` runs.
+  // Median wall time (ms) of one prediction's forward (a batch of test_time().Views() inputs)
+  // after warm-up, over `runs` runs.
   double MedianLatencyMs(int runs);
 
   struct Impl;

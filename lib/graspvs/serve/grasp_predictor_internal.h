@@ -6,6 +6,7 @@
 
 #include <functional>
 
+#include "graspvs/data/augment.h"
 #include "graspvs/data/grasp_codec.h"
 #include "graspvs/models/grasp_net.h"
 #include "graspvs/serve/grasp_predictor.h"
@@ -16,6 +17,7 @@ struct GraspPredictor::Impl {
   GraspNet model{nullptr};
   CropOptions crop;
   GraspTargetCodec codec;
+  TestTimeAugment tta;  // predict.*
   std::string checkpoint;
   std::function<torch::Tensor(const torch::Tensor&)> forward;  // eval-mode forward
 };

@@ -37,12 +37,30 @@ namespace {
 
 std::string FoldDir(const std::string& out, int k) { return out + "/fold_" + std::to_string(k); }
 
+// Scores fold k's images with the model in model_dir; `training` (train_seconds, steps, ...)
+// goes into score.json as it is.
+nlohmann::json ScoreFold(const GraspTrainConfig& g, const CornellDataset& ds, const ImageCache& cache,
+                         const Folds& folds, int k, const std::string& model_dir, const std::string& score_path,
+                         const nlohmann::json& training);
+
 // Trains fold k (or resumes it) and scores its images; the score is written last, so a fold
-// with a score.json is done.
+// with a score.json is done. With `models_from` (a finished cv folder), nothing is trained: its
+// fold k model is scored under this config's predict.* and rule.
 nlohmann::json RunFold(const Config& cfg, const GraspTrainConfig& g, const CornellDataset& ds,
-                       const ImageCache& cache, const Folds& folds, int k, const std::string& out) {
+                       const ImageCache& cache, const Folds& folds, int k, const std::string& out,
+                       const std::string& models_from) {
   const std::string dir = FoldDir(out, k), score_path = dir + "/score.json";
   if (fs::exists(score_path)) return ReadJsonFile(score_path);
+  if (!models_from.empty()) {
+    const std::string model_dir = FoldDir(models_from, k);
+    if (!fs::exists(model_dir + "/score.json"))
+      throw Error(model_dir + ": fold " + std::to_string(k) + " is not finished: resume that cv first");
+    const nlohmann::json before = ReadJsonFile(model_dir + "/score.json");
+    fs::create_directories(dir);
+    return ScoreFold(g, ds, cache, folds, k, model_dir, score_path,
+                     {{"train_seconds", before["train_seconds"]}, {"resumed", false}, {"steps", before["steps"]},
+                      {"model", model_dir}});
+  }
   const auto t0 = std::chrono::steady_clock::now();
   nlohmann::json trained;
   bool resumed = false;
@@ -63,8 +81,16 @@ nlohmann::json RunFold(const Config& cfg, const GraspTrainConfig& g, const Corne
   }
   const double train_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return ScoreFold(g, ds, cache, folds, k, dir, score_path,
+                   {{"train_seconds", train_seconds}, {"resumed", resumed}, {"steps", trained.value("steps", 0)},
+                    {"model", dir}});
+}
 
-  GraspPredictor predictor = GraspPredictor::FromCheckpoint(dir);
+nlohmann::json ScoreFold(const GraspTrainConfig& g, const CornellDataset& ds, const ImageCache& cache,
+                         const Folds& folds, int k, const std::string& model_dir, const std::string& score_path,
+                         const nlohmann::json& training) {
+  GraspPredictor predictor = GraspPredictor::FromCheckpoint(model_dir);
+  predictor.SetTestTime(g.predict);  // the cv config's, which a rescore may change
   const std::vector<int> indices = ImageIndices(ds, folds.images[k]);
   const std::vector<ImageScore> scores = ScoreImages(predictor, ds, cache, indices, g.eval.rule);
   nlohmann::json images = nlohmann::json::array();
@@ -77,21 +103,21 @@ nlohmann::json RunFold(const Config& cfg, const GraspTrainConfig& g, const Corne
                       {"rect", {{"x", s.pred.x}, {"y", s.pred.y}, {"w", s.pred.w}, {"h", s.pred.h},
                                 {"theta_deg", s.pred.theta * 180.0 / M_PI}}}});
   }
-  const nlohmann::json score = {{"fold", k},
-                                {"images", scores.size()},
-                                {"correct", correct},
-                                {"accuracy", scores.empty() ? 0.0 : double(correct) / scores.size()},
-                                {"train_seconds", train_seconds},
-                                {"resumed", resumed},
-                                {"steps", trained.value("steps", 0)},
-                                {"per_image", images}};
+  nlohmann::json score = {{"fold", k},
+                          {"images", scores.size()},
+                          {"correct", correct},
+                          {"accuracy", scores.empty() ? 0.0 : double(correct) / scores.size()},
+                          {"test_time_views", g.predict.Views()},
+                          {"per_image", images}};
+  score.update(training);
   WriteJsonFile(score_path, score);
   spdlog::info("cv: fold {}/{}: {}/{} images correct ({:.0f} s of training)", k + 1, folds.size(),
-               correct, scores.size(), train_seconds);
+               correct, scores.size(), training["train_seconds"].get<double>());
   return score;
 }
 
-nlohmann::json Run(const Config& cfg, const CvOptions& o, const std::string& out, bool resume) {
+nlohmann::json Run(const Config& cfg, const CvOptions& o, const std::string& out, bool resume,
+                   const std::string& models_from = "") {
   const GraspTrainConfig g = ReadGraspConfig(cfg);
   const CornellDataset ds = LoadCornell(g.data_root);
   const std::string folds_path = out + "/folds.json";
@@ -117,7 +143,7 @@ nlohmann::json Run(const Config& cfg, const CvOptions& o, const std::string& out
   for (int k = 0; k < folds.size(); ++k) {
     const bool done_before = fs::exists(FoldDir(out, k) + "/score.json");
     const auto t0 = std::chrono::steady_clock::now();
-    fold_scores.push_back(RunFold(cfg, g, ds, cache, folds, k, out));
+    fold_scores.push_back(RunFold(cfg, g, ds, cache, folds, k, out, models_from));
     if (!done_before) {
       run_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       ++run_folds;
@@ -183,6 +209,7 @@ nlohmann::json Run(const Config& cfg, const CvOptions& o, const std::string& out
                                  {"per_object", objects},
                                  {"per_fold", per_fold},
                                  {"train_seconds", train_seconds},
+                                 {"test_time_views", g.predict.Views()},
                                  {"out", out}};
   WriteJsonFile(out + "/cv.json", result);
   return result;
@@ -202,6 +229,24 @@ nlohmann::json ResumeCrossValidation(const std::string& out) {
   if (!fs::exists(out + "/folds.json") || !fs::exists(out + "/config.yaml"))
     throw Error(out + ": not a cv folder (no folds.json and config.yaml)");
   return Run(Config::Load(out + "/config.yaml"), CvOptions{}, out, true);
+}
+
+nlohmann::json RescoreCrossValidation(const std::string& from, const std::vector<std::string>& overrides,
+                                      const std::string& out) {
+  if (!fs::exists(from + "/folds.json") || !fs::exists(from + "/config.yaml"))
+    throw Error(from + ": not a cv folder (no folds.json and config.yaml)");
+  for (const std::string& o : overrides) {
+    const std::string key = o.substr(0, o.find('='));
+    if (key.rfind("predict.", 0) != 0 && key != "eval.max_angle_deg" && key != "eval.min_jaccard")
+      throw OptionError("--set " + o + ": a rescore changes only how the trained models are scored "
+                        "(predict.*, eval.max_angle_deg, eval.min_jaccard); train again for " + key);
+  }
+  if (fs::exists(out) && !fs::is_empty(out))
+    throw Error(out + " is not empty: choose another --out");
+  const Config cfg = Config::Load(from + "/config.yaml", overrides);
+  CvOptions o;
+  o.folds_file = from + "/folds.json";
+  return Run(cfg, o, out, false, from);
 }
 
 }  // namespace graspvs
