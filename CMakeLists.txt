@@ -20,6 +20,7 @@ find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED)  # CRC-32 of checkpoint weights
 find_package(Torch REQUIRED)
 
 # oneDNN for the fast inference paths (lib/graspvs/serve/onednn.h): libdnnl-dev's headers and

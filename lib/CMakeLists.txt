@@ -20,6 +20,7 @@ add_library(graspvs_core
   graspvs/data/summary.cc
   graspvs/data/grasp_batches.cc
   graspvs/data/augment.cc
+  graspvs/data/image_io.cc
   graspvs/data/vs_scene.cc
   graspvs/data/vs_dataset.cc
   graspvs/data/vs_make.cc
@@ -75,7 +76,7 @@ add_library(graspvs_torch
   graspvs/serve/vs_predictor_checkpoint.cc
   graspvs/serve/runtime.cc
 )
-target_link_libraries(graspvs_torch PUBLIC graspvs_core ${TORCH_LIBRARIES} PRIVATE spdlog::spdlog)
+target_link_libraries(graspvs_torch PUBLIC graspvs_core ${TORCH_LIBRARIES} PRIVATE spdlog::spdlog ZLIB::ZLIB)
 # The fast paths' oneDNN binding (CMakeLists.txt found oneDNN), or its stand-in without oneDNN.
 # Only serve/onednn.cc includes oneDNN's headers; the link carries over to what links graspvs_torch.
 if(GRASPVS_WITH_ONEDNN)

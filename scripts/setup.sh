@@ -14,6 +14,7 @@ packages=(
   libdnnl-dev                        # oneDNN headers for the fast inference paths (serve/onednn.h),
                                      # the same libdnnl.so.2 (2.6.3) that libtorch-dev loads
   libopencv-dev libeigen3-dev libyaml-cpp-dev libcli11-dev libspdlog-dev nlohmann-json3-dev
+  zlib1g-dev                         # CRC-32 of checkpoint weights
   libgtest-dev libboost-dev          # tests: GoogleTest, Boost.Geometry as a polygon reference
   python3-torch                      # benchmarks and reference tests against PyTorch
   opencv-doc                         # its examples/data photos are VS scene textures

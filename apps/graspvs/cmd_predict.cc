@@ -4,6 +4,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "commands.h"
+#include "graspvs/data/image_io.h"
 #include "graspvs/common/error.h"
 #include "graspvs/viz/overlay.h"
 #include "graspvs/serve/grasp_predictor.h"
@@ -19,13 +20,18 @@ void RegisterPredict(CLI::App& root) {
   cmd->add_option("--out", out, "write the image with the rectangle drawn (red) here");
   cmd->add_flag("--json", json, "print one JSON object");
   cmd->callback([] {
-    const cv::Mat img = cv::imread(image, cv::IMREAD_COLOR);
-    if (img.empty()) throw ParseError(image, 0, "image does not decode");
+    const cv::Mat img = ReadImage(image);
     GraspPredictor p = GraspPredictor::FromCheckpoint(checkpoint);
-    p.Predict(img);  // warm-up: the first call allocates
-    const auto t0 = std::chrono::steady_clock::now();
-    const GraspRect r = p.Predict(img);
-    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    GraspRect r;
+    double ms = 0;
+    try {
+      p.Predict(img);  // warm-up: the first call allocates
+      const auto t0 = std::chrono::steady_clock::now();
+      r = p.Predict(img);
+      ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    } catch (const Error& e) {
+      throw Error(image + ": " + e.what());  // name the input too
+    }
     const Corners c = ToCorners(r);
     if (!out.empty()) {
       cv::Mat o = img.clone();

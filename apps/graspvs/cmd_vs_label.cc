@@ -1,6 +1,8 @@
+#include <cmath>
 #include <cstdio>
 
 #include "commands.h"
+#include "graspvs/common/error.h"
 #include "graspvs/geometry/pose.h"
 
 namespace graspvs::app {
@@ -16,9 +18,15 @@ void RegisterVsLabel(CLI::App& root) {
   cmd->add_option("--lambda", lambda, "gain (labels use 1)")->capture_default_str();
   cmd->add_flag("--json", json, "print one JSON object");
   cmd->callback([] {
-    const auto dHc = RelativePose(PoseToMatrix(ParsePose(desired, "--desired")),
-                                  PoseToMatrix(ParsePose(current, "--current")));
+    auto pose = [](const std::string& text, const std::string& flag) {
+      const Pose6 p = ParsePose(text, flag);
+      if (const std::string why = PoseRangeError(p); !why.empty()) throw OptionError(flag + ": " + why);
+      return p;
+    };
+    if (!std::isfinite(lambda) || std::abs(lambda) > 1e6) throw OptionError("--lambda must be a finite gain, |lambda| <= 1e6");
+    const auto dHc = RelativePose(PoseToMatrix(pose(desired, "--desired")), PoseToMatrix(pose(current, "--current")));
     const Twist v = VelocityLabel(dHc, lambda);
+    if (!v.allFinite()) throw Error("vs-label: the velocity is not finite for these poses (a bug: please report)");
     if (json) {
       PrintJson({{"v", std::vector<double>(v.data(), v.data() + 6)}});
       return;

@@ -2,11 +2,13 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include <filesystem>
 #include <iostream>
 #include <thread>
 
 #include "commands.h"
 #include "graspvs/common/error.h"
+#include "graspvs/data/image_io.h"
 #include "graspvs/serve/runtime.h"
 
 namespace graspvs::app {
@@ -26,7 +28,11 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   bool quiet = false;
   app.add_flag("-q,--quiet", quiet, "warnings and errors only on stderr");
+  int64_t max_pixels = graspvs::MaxImagePixels();
+  app.add_option("--max-image-pixels", max_pixels, "largest image decoded (width x height), checked before decoding")
+      ->capture_default_str();
   app.parse_complete_callback([&] {
+    graspvs::SetMaxImagePixels(max_pixels);
     // Thread counts are set once, here, before any work starts.
     graspvs::InitThreads(threads);
     spdlog::set_level(quiet ? spdlog::level::warn : spdlog::level::info);
@@ -51,6 +57,11 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const graspvs::Error& e) {
     std::cerr << "graspvs: error: " << e.what() << std::endl;
+    return 1;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // A folder that cannot be created, a disk that is full: the user's to fix, not a bug.
+    std::cerr << "graspvs: error: " << e.code().message() << ": " << e.path1().string()
+              << (e.path2().empty() ? "" : " -> " + e.path2().string()) << std::endl;
     return 1;
   } catch (const std::exception& e) {
     std::cerr << "graspvs: internal error: " << e.what() << std::endl;

@@ -50,7 +50,7 @@ TEST(Cli, VsDatasetErrors) {
   EXPECT_NE(r.err.find(t / "c.yaml:2: poses.high_sd must be 6 numbers"), std::string::npos) << r.err;
   r = RunGraspvs("vs-dataset make --set 'scenes.textures=[single:" + (t / "no.png") + "]' --out " + (t / "vs"));
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.err.find("no.png: cannot read the scene texture"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("no.png: no such image file"), std::string::npos) << r.err;
   EXPECT_FALSE(std::filesystem::exists(t / "vs"));
   r = RunGraspvs("vs-dataset summary --root " + t.path());
   EXPECT_EQ(r.exit_code, 1);
@@ -124,7 +124,9 @@ TEST(Cli, VsLabel) {
   auto r = RunGraspvs("vs-label --desired '0.288 0.344 0.532 175.8 -5.5 90' --current "
                       "'0.288, 0.344, 0.532, 175.8, -5.5, 90' --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  for (const auto& x : nlohmann::json::parse(r.out)["v"]) EXPECT_EQ(x.get<double>(), 0.0);
+  // (The parsed object is kept: a range-for over parse(...)["v"] iterates a destroyed temporary.)
+  const nlohmann::json zero = nlohmann::json::parse(r.out);
+  for (const auto& x : zero["v"]) EXPECT_NEAR(x.get<double>(), 0.0, 1e-15);
   // Current 0.1 m above the desired camera along its own z: go back along -z, no rotation.
   r = RunGraspvs("vs-label --desired '0 0 0 0 0 0' --current '0 0 0.1 0 0 0' --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -139,6 +141,20 @@ TEST(Cli, VsLabel) {
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_EQ(r.out, "");
   EXPECT_NE(r.err.find("--desired: expected 6 numbers"), std::string::npos) << r.err;
+  // Outside the physical range: an error, not a null velocity.
+  r = RunGraspvs("vs-label --desired '1e308 0 0.5 0 0 0' --current '0 0 0.5 0 0 0' --json");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.out, "");
+  EXPECT_NE(r.err.find("--desired: x = 1e+308 m is outside +-100 m"), std::string::npos) << r.err;
+  r = RunGraspvs("vs-label --desired '0 0 0.5 0 0 0' --current '0 0 0.5 0 1e9 0' --json");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("--current: beta = 1e+09 deg is outside +-3600 deg"), std::string::npos) << r.err;
+  // servo --start likewise (through the config's pose keys).
+  TempDir t;
+  r = RunGraspvs("servo --set servo.controller=pbvs --set 'servo.start=1e308 0 0.5 0 0 0' --out " + (t / "s") + " --json");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_FALSE(std::filesystem::exists(t / "s"));
+  EXPECT_NE(r.err.find("servo.start is out of range: x = 1e+308 m is outside +-100 m"), std::string::npos) << r.err;
 }
 
 TEST(Cli, DatasetSummaryOfTheSample) {

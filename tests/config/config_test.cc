@@ -75,6 +75,11 @@ TEST(Config, ErrorsNameFileLineAndKey) {
   EXPECT_EQ(ErrorOf("", {"train.epochs=0"}), "--set train.epochs=0: train.epochs must be >= 1");
   EXPECT_EQ(ErrorOf("", {"train"}), "--set train: expected key=value");
   EXPECT_EQ(ErrorOf("", {"train=3"}), "--set train=3: 'train' is a section");
+  // A key given twice (YAML's last-wins would hide the first): both lines named.
+  const std::string twice = ErrorOf("train:\n  epochs: 3\n  batch_size: 8\n  epochs: 5\n");
+  EXPECT_EQ(twice.rfind("c.yaml:4: 'train.epochs' is given twice (also at ", 0), 0u) << twice;
+  EXPECT_NE(twice.find("c.yaml:2)"), std::string::npos) << twice;
+  EXPECT_EQ(ErrorOf("seed: 1\nseed: 1\n").rfind("c.yaml:2: 'seed' is given twice", 0), 0u);
 }
 
 TEST(Config, DumpRoundTripsThroughFromYaml) {

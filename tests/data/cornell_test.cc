@@ -131,7 +131,7 @@ TEST_F(BrokenInput, BadNegativeFileIsAnErrorToo) {
 TEST_F(BrokenInput, ImageThatDoesNotDecode) {
   t.Write("pcd0100r.png", "this is not a PNG");
   const std::string msg = LoadError();
-  EXPECT_NE(msg.find("pcd0100r.png: image does not decode"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("pcd0100r.png: not an image OpenCV can decode"), std::string::npos) << msg;
 }
 
 TEST_F(BrokenInput, MissingLabelFile) {

@@ -96,7 +96,7 @@ TEST(VsBatches, AViewThatCannotBeDecodedNamesItsFile) {
     VsViewCache cache(ds, 32, 18);
     ADD_FAILURE() << "decoded a broken view";
   } catch (const DataError& e) {
-    EXPECT_NE(std::string(e.what()).find("s/1.png: cannot decode the view"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("s/1.png: not an image OpenCV can decode"), std::string::npos) << e.what();
   }
 }
 

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 
+#include "graspvs/common/error.h"
 #include "graspvs/train/checkpoint.h"
 #include "test_util.h"
 
@@ -140,6 +141,34 @@ TEST(Hooks, CosineRatesFollowTheStepCount) {
   t2.AddHook(MakeLrScheduleHook(0.002, "constant"));
   t2.Train();
   EXPECT_DOUBLE_EQ(sgd2.param_groups()[0].options().get_lr(), 0.5);
+}
+
+TEST(Checkpoint, DamagedWeightBytesAreAnErrorNotAModel) {
+  test::TempDir dir;
+  torch::manual_seed(1);
+  torch::nn::Linear net(64, 64);
+  torch::optim::SGD sgd(net->parameters(), 0.01);
+  SaveCheckpoint(dir / "c.pt", *net, sgd, TrainState{}, "seed: 0\n");
+  torch::nn::Linear same(64, 64);
+  LoadCheckpointWeights(dir / "c.pt", *same);  // intact: loads, the checksum agrees
+  EXPECT_TRUE(torch::equal(same->weight, net->weight));
+  // Flip one bit inside the stored weight bytes (found by their value in the file).
+  std::ifstream in(dir / "c.pt", std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const torch::Tensor w = net->weight.detach().contiguous();
+  const std::string probe(static_cast<const char*>(w.data_ptr()), 32);
+  const size_t at = bytes.find(probe);
+  ASSERT_NE(at, std::string::npos);
+  bytes[at + 17] ^= 0x04;
+  std::ofstream(dir / "c.pt", std::ios::binary) << bytes;
+  torch::nn::Linear damaged(64, 64);
+  try {
+    LoadCheckpointWeights(dir / "c.pt", *damaged);
+    FAIL() << "loaded damaged weights";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("c.pt: damaged: its weights do not match their checksum"), std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(Hooks, PlotDrawsTheLossCurve) {

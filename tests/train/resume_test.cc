@@ -14,6 +14,7 @@
 #include "graspvs/serve/runtime.h"
 #include "graspvs/config/config.h"
 #include "graspvs/train/grasp_train.h"
+#include "graspvs/train/run.h"
 #include "test_util.h"
 
 namespace fs = std::filesystem;
@@ -106,7 +107,7 @@ TEST_F(Resume, SigkilledProcessResumes) {
   const std::vector<double> ref = Losses(t / "whole");
 
   // The real thing: start the binary, kill -9 it once it has checkpointed, resume it.
-  std::vector<std::string> args = {GRASPVS_BINARY, "--threads", "1", "-q", "train", "--out", t / "killed"};
+  std::vector<std::string> args = {GRASPVS_BINARY, "--threads", "1", "train", "--out", t / "killed"};
   for (const auto& s : Tiny()) {
     args.push_back("--set");
     args.push_back(s);
@@ -130,6 +131,11 @@ TEST_F(Resume, SigkilledProcessResumes) {
   waitpid(pid, &status, 0);
   ASSERT_TRUE(WIFSIGNALED(status)) << "the run ended before it could be killed";
   ASSERT_TRUE(fs::exists(t / "killed/checkpoints/last.pt"));
+  {  // The log reached the disk line by line: after kill -9 it shows how far the run got.
+    std::ifstream log(t / "killed/train.log");
+    const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+    EXPECT_NE(text.find("training: 2 epochs"), std::string::npos) << "train.log after kill -9: '" << text << "'";
+  }
 
   const auto r = test::RunGraspvs("--threads 1 -q train --resume " + (t / "killed") + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -151,6 +157,43 @@ TEST_F(Resume, RefusesToOverwriteARunAndCleansUpAFailedStart) {
   }
   EXPECT_FALSE(fs::exists(t / "bad"));
   EXPECT_THROW(ResumeGrasp(t / "nothing", {}), Error);
+  // In a folder that existed before: the failed start leaves it as it was (and empty here).
+  fs::create_directories(t / "pre");
+  EXPECT_THROW(TrainGrasp(Config::Load("", Tiny("data.root=" + (t / "missing"))), t / "pre"), Error);
+  EXPECT_TRUE(fs::is_empty(t / "pre"));
+  TrainGrasp(Config::Load("", Tiny("train.max_steps=1")), t / "pre");  // and the retry runs
+  EXPECT_TRUE(fs::exists(t / "pre/checkpoints/last.pt"));
+}
+
+TEST_F(Resume, ARunKilledBeforeItsFirstCheckpointStartsOver) {
+  test::TempDir t;
+  // What a run killed while loading its data leaves: a log, the config, no checkpoint.
+  t.Write("run/train.log", "[..] info: training run\n");
+  t.Write("run/config.yaml", "seed: 3\n");
+  fs::create_directories(t / "run/checkpoints");
+  const nlohmann::json r = TrainGrasp(Config::Load("", Tiny("train.max_steps=2")), t / "run");
+  EXPECT_EQ(r["steps"], 2);
+  EXPECT_EQ(Losses(t / "run").size(), 2u);
+  // A folder with a config.yaml but no train.log is not a graspvs run: left alone.
+  t.Write("theirs/config.yaml", "mine: 1\n");
+  EXPECT_THROW(TrainGrasp(Config::Load("", Tiny()), t / "theirs"), Error);
+  EXPECT_TRUE(fs::exists(t / "theirs/config.yaml"));
+}
+
+TEST_F(Resume, TwoTrainersOnOneFolderAreRefused) {
+  test::TempDir t;
+  TrainGrasp(Config::Load("", Tiny("train.max_steps=1")), t / "run");
+  const RunFolderLock held(t / "run");  // as another process training it would hold
+  try {
+    ResumeGrasp(t / "run", {});
+    FAIL() << "resumed a folder another trainer holds";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("is in use by another graspvs process"), std::string::npos) << e.what();
+  }
+  fs::create_directories(t / "fresh");
+  const RunFolderLock fresh(t / "fresh");
+  EXPECT_THROW(TrainGrasp(Config::Load("", Tiny()), t / "fresh"), Error);
+  EXPECT_FALSE(fs::exists(t / "fresh/config.yaml"));
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include "graspvs/data/vs_make.h"
 #include "graspvs/eval/vs_eval.h"
 #include "graspvs/serve/runtime.h"
+#include "graspvs/serve/grasp_predictor.h"
 #include "graspvs/serve/vs_predictor.h"
 #include "graspvs/config/config.h"
 #include "graspvs/config/vs_config.h"
@@ -107,6 +108,17 @@ TEST_F(VsTrain, TrainsResumesAndEvaluates) {
   const cv::Mat d = cv::imread(ds.scenes[0].ImagePath(12)), c = cv::imread(ds.scenes[0].ImagePath(0));
   const auto a = fast.Predict(d, c), b = plain.Predict(d, c);
   for (int i = 0; i < 6; ++i) EXPECT_NEAR(a[i], b[i], 1e-4 + 1e-3 * std::abs(b[i]));
+  // Given where a grasp CNN belongs (predict, eval's grasp scores, --grasp-checkpoint): the error
+  // says what it is and which commands take it.
+  try {
+    GraspPredictor::FromCheckpoint(t / "whole");
+    ADD_FAILURE() << "a VS checkpoint loaded as a grasp CNN";
+  } catch (const OptionError& e) {
+    EXPECT_NE(std::string(e.what()).find("a vs1 checkpoint (a visual-servoing model), not a grasp CNN's: give it to "
+                                         "servo or grasp-bench as --vs-checkpoint"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(VsLoss, MseAndRelativeByHand) {

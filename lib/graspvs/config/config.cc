@@ -91,9 +91,13 @@ void Config::MergeUser(const YAML::Node& user, const std::string& origin) {
 
 void Config::Merge(const YAML::Node& from, YAML::Node into, const std::string& prefix,
                    const std::string& file) {
+  std::map<std::string, std::string> seen;  // key -> where, in this map: YAML keys are unique
   for (const auto& kv : from) {
     const std::string k = kv.first.as<std::string>();
     const std::string full = prefix.empty() ? k : prefix + "." + k;
+    if (const auto [it, fresh] = seen.emplace(k, Place(file, kv.first.Mark())); !fresh)
+      throw ConfigError(Place(file, kv.first.Mark()) + ": '" + full + "' is given twice (also at " + it->second +
+                        "): keep one");
     const YAML::Node& const_into = into;  // const lookup: does not insert the key
     const YAML::Node target = const_into[k];
     const std::string where = Place(file, kv.first.Mark());

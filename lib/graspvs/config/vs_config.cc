@@ -7,11 +7,14 @@ bool IsVsConfig(const Config& c) {
 }
 
 Pose6 ReadPoseKey(const Config& c, const std::string& key) {
+  Pose6 p;
   try {
-    return ParsePose(c.Get<std::string>(key), key);
+    p = ParsePose(c.Get<std::string>(key), key);
   } catch (const OptionError&) {
     throw c.Invalid(key, "must be 6 numbers 'x y z alpha beta gamma', got '" + c.Get<std::string>(key) + "'");
   }
+  if (const std::string why = PoseRangeError(p); !why.empty()) throw c.Invalid(key, "is out of range: " + why);
+  return p;
 }
 
 CameraIntrinsics ReadCameraOptions(const Config& c) {

@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "graspvs/common/error.h"
+#include "graspvs/data/image_io.h"
 
 namespace fs = std::filesystem;
 
@@ -201,8 +202,7 @@ CornellDataset LoadCornell(const std::string& root, const CornellLoadOptions& op
         nan_where.push_back(fs::path(neg_path).filename().string() + " #" + std::to_string(b));
     }
     if (options.decode_images) {
-      const cv::Mat img = cv::imread(im.image_path, cv::IMREAD_COLOR);
-      if (img.empty()) throw ParseError(im.image_path, 0, "image does not decode");
+      const cv::Mat img = ReadImage(im.image_path);
       im.width = img.cols;
       im.height = img.rows;
     }

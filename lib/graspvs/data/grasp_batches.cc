@@ -1,4 +1,5 @@
 #include "graspvs/data/grasp_batches.h"
+#include "graspvs/data/image_io.h"
 
 #include <chrono>
 #include <opencv2/imgcodecs.hpp>
@@ -11,8 +12,7 @@ namespace graspvs {
 ImageCache::ImageCache(const CornellDataset& ds) {
   images_.reserve(ds.images.size());
   for (const auto& im : ds.images) {
-    images_.push_back(cv::imread(im.image_path, cv::IMREAD_COLOR));
-    if (images_.back().empty()) throw ParseError(im.image_path, 0, "image does not decode");
+    images_.push_back(ReadImage(im.image_path));
   }
 }
 

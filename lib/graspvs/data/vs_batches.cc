@@ -9,6 +9,7 @@
 
 #include "graspvs/common/error.h"
 #include "graspvs/data/grasp_batches.h"
+#include "graspvs/data/image_io.h"
 
 namespace graspvs {
 
@@ -27,10 +28,12 @@ VsViewCache::VsViewCache(const VsDataset& ds, int width, int height, int threads
     for (size_t j; (j = next++) < jobs.size();) {
       const auto [s, v] = jobs[j];
       const std::string path = ds.scenes[s].ImagePath(v);
-      const cv::Mat img = cv::imread(path, cv::IMREAD_COLOR);
-      if (img.empty()) {
+      cv::Mat img;
+      try {
+        img = ReadImage(path);
+      } catch (...) {
         std::lock_guard<std::mutex> lock(mu);
-        if (!error) error = std::make_exception_ptr(DataError(path + ": cannot decode the view"));
+        if (!error) error = std::current_exception();
         return;
       }
       if (img.cols == width && img.rows == height)

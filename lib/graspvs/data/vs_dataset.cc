@@ -79,6 +79,7 @@ std::vector<VsView> ReadVsLabels(const std::string& path) {
     }
     std::string extra;
     if (words >> extra) throw ParseError(path, line_no, "unexpected '" + extra + "' after the 6 pose numbers");
+    if (const std::string why = PoseRangeError(v.pose); !why.empty()) throw ParseError(path, line_no, why);
     if (!seen.insert(v.n).second) throw ParseError(path, line_no, "view " + first + " is listed twice");
     views.push_back(v);
   }

@@ -1,5 +1,7 @@
 #include "graspvs/data/vs_scene.h"
 
+#include "graspvs/data/image_io.h"
+
 #include <Eigen/Dense>
 #include <algorithm>
 #include <filesystem>
@@ -89,8 +91,7 @@ PlanarScene MakePlanarScene(const std::string& texture_path, SceneKind kind, dou
   PlanarScene s;
   s.texture_path = texture_path;
   s.kind = kind;
-  s.texture = cv::imread(texture_path, cv::IMREAD_COLOR);
-  if (s.texture.empty()) throw DataError(texture_path + ": cannot read the scene texture");
+  s.texture = ReadImage(texture_path);
   if (!(width_m > 0)) throw OptionError("scenes.width_m must be > 0");
   s.width_m = width_m;
   s.background = background;

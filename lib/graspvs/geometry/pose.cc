@@ -48,6 +48,19 @@ Pose6 MatrixToPose(const Eigen::Isometry3d& H) {
   return {t.x(), t.y(), t.z(), Deg(a), Deg(b), Deg(g)};
 }
 
+std::string PoseRangeError(const Pose6& p) {
+  static const char* names[6] = {"x", "y", "z", "alpha", "beta", "gamma"};
+  for (int i = 0; i < 6; ++i) {
+    const double bound = i < 3 ? kMaxPositionM : kMaxAngleDeg;
+    if (!std::isfinite(p[i]) || std::abs(p[i]) > bound) {
+      std::ostringstream s;
+      s << names[i] << " = " << p[i] << (i < 3 ? " m" : " deg") << " is outside +-" << bound << (i < 3 ? " m" : " deg");
+      return s.str();
+    }
+  }
+  return "";
+}
+
 Pose6 ParsePose(const std::string& text, const std::string& what) {
   std::string s = text;
   for (char& c : s)

@@ -20,6 +20,12 @@ Eigen::Isometry3d PoseToMatrix(const Pose6& p);
 Pose6 MatrixToPose(const Eigen::Isometry3d& H);
 // "x y z alpha beta gamma" (spaces and/or commas, optional brackets). Throws OptionError.
 Pose6 ParsePose(const std::string& text, const std::string& what);
+// (ParsePose checks the form only; callers that take a pose from outside check its range too.)
+// The physical range of a pose: |x|, |y|, |z| <= kMaxPositionM metres, each angle within
+// +-kMaxAngleDeg degrees (past those a pose is a typo or garbage, and the trigonometry loses
+// every digit). "" when inside, else what is outside ("x = 1e+308 m is outside +-100 m").
+inline constexpr double kMaxPositionM = 100, kMaxAngleDeg = 3600;
+std::string PoseRangeError(const Pose6& p);
 
 // dHc = inverse(0Hd) * 0Hc: the current camera in the desired camera's frame.
 Eigen::Isometry3d RelativePose(const Eigen::Isometry3d& oHd, const Eigen::Isometry3d& oHc);

@@ -2,6 +2,8 @@
 
 #include <torch/torch.h>
 
+#include <zlib.h>
+
 #include <filesystem>
 
 #include "graspvs/common/error.h"
@@ -36,6 +38,18 @@ std::string CheckpointConfig(const std::string& path) {
   return v.toStringRef();
 }
 
+uint32_t WeightsCrc32(const torch::nn::Module& model) {
+  uLong crc = crc32(0L, Z_NULL, 0);
+  auto add = [&crc](const std::string& name, const torch::Tensor& t) {
+    crc = crc32(crc, reinterpret_cast<const Bytef*>(name.data()), static_cast<uInt>(name.size()));
+    const torch::Tensor c = t.detach().to(torch::kCPU).contiguous();
+    crc = crc32(crc, static_cast<const Bytef*>(c.data_ptr()), static_cast<uInt>(c.numel() * c.element_size()));
+  };
+  for (const auto& p : model.named_parameters()) add(p.key(), p.value());
+  for (const auto& b : model.named_buffers()) add(b.key(), b.value());
+  return static_cast<uint32_t>(crc);
+}
+
 void LoadCheckpointWeights(CheckpointFile& f, torch::nn::Module& model) {
   try {
     torch::serialize::InputArchive model_archive;
@@ -43,6 +57,12 @@ void LoadCheckpointWeights(CheckpointFile& f, torch::nn::Module& model) {
     model.load(model_archive);
   } catch (const c10::Error& e) {
     throw Error(f.path + ": does not fit this model (" + e.what_without_backtrace() + ")");
+  }
+  if (f.meta.contains("weights_crc32")) {  // checkpoints written before the checksum have none
+    const uint32_t want = f.meta["weights_crc32"].get<uint32_t>(), got = WeightsCrc32(model);
+    if (want != got)
+      throw Error(f.path + ": damaged: its weights do not match their checksum (CRC-32 " + std::to_string(got) +
+                  ", saved " + std::to_string(want) + "); use another checkpoint or train again");
   }
 }
 

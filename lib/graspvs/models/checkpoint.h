@@ -7,6 +7,7 @@
 #include <torch/nn/module.h>
 #include <torch/serialize/input-archive.h>
 
+#include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -23,6 +24,11 @@ struct CheckpointFile {
   nlohmann::json meta;
 };
 CheckpointFile OpenCheckpoint(const std::string& path);
+
+// A CRC-32 over the names and bytes of a model's parameters and buffers: saved in the metadata
+// ("weights_crc32") and checked on every load, so damaged weight bytes (which LibTorch's archive
+// reader does not notice) are an error, not a model that predicts garbage.
+uint32_t WeightsCrc32(const torch::nn::Module& model);
 
 // The resolved config stored in a checkpoint (to rebuild its model).
 std::string CheckpointConfig(const std::string& path);

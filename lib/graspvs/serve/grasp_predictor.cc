@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+
+#include "graspvs/common/error.h"
 
 #include "graspvs/data/grasp_batches.h"
 #include "graspvs/data/grasp_codec.h"
@@ -11,6 +14,7 @@
 #include "graspvs/serve/grasp_predictor_internal.h"
 #include "graspvs/config/config.h"
 #include "graspvs/config/grasp_config.h"
+#include "graspvs/config/vs_config.h"
 
 namespace graspvs {
 
@@ -33,6 +37,10 @@ GraspPredictor GraspPredictor::FromCheckpoint(const std::string& path_or_run, bo
   const std::string path = ResolveCheckpoint(path_or_run);
   // The checkpoint's own config says how to rebuild the model.
   const Config cfg = Config::FromYaml(CheckpointConfig(path), path + " (stored config)");
+  if (IsVsConfig(cfg))
+    throw OptionError(path + ": a " + cfg.Get<std::string>("model.name") +
+                      " checkpoint (a visual-servoing model), not a grasp CNN's: give it to servo or grasp-bench "
+                      "as --vs-checkpoint (eval --run takes its run folder)");
   const GraspTrainConfig g = ReadGraspConfig(cfg);
   GraspNet model = GraspModels().Build(g.model.name, g.model);
   LoadCheckpointWeights(path, *model);
@@ -71,6 +79,10 @@ std::vector<GraspRect> GraspPredictor::PredictInputs(const float* nhwc, int n,
   const float* v = out.data_ptr<float>();
   const int d = impl_->codec.Dims();
   TORCH_CHECK(out.size(1) == d, "grasp predictor: the network gives ", out.size(1), " outputs, its codec reads ", d);
+  for (int64_t i = 0; i < static_cast<int64_t>(n) * d; ++i)
+    if (!std::isfinite(v[i]))
+      throw Error((impl_->checkpoint.empty() ? std::string("grasp network") : impl_->checkpoint) +
+                  ": the network's output is not finite for this input");
   std::vector<GraspRect> rects;
   for (int i = 0; i < n; ++i) rects.push_back(impl_->codec.Decode(v + d * i));
   if (raw) raw->assign(v, v + d * n);

@@ -50,6 +50,9 @@ std::vector<std::array<double, 6>> VsPredictor::PredictInputs(const float* desir
   const torch::Tensor v =
       impl_->forward(InputTensor(desired_nhwc, n, h, w), InputTensor(current_nhwc, n, h, w)).contiguous();
   TORCH_CHECK(v.dim() == 2 && v.size(0) == n && v.size(1) == 6, impl_->name, ": output of shape ", v.sizes());
+  if (!torch::isfinite(v).all().item<bool>())
+    throw Error((impl_->checkpoint.empty() ? impl_->name : impl_->checkpoint) +
+                ": the network's output is not finite for this input");
   return VelocitiesFromOutput(v, impl_->scale);
 }
 

@@ -35,6 +35,7 @@ void SaveCheckpoint(const std::string& path, torch::nn::Module& model,
       {"best_score", s.best_score},
       {"lr", optimizer.param_groups().at(0).options().get_lr()},
       {"val", s.val},
+      {"weights_crc32", WeightsCrc32(model)},
   };
   archive.write("meta", c10::IValue(meta.dump()));
   archive.write("config", c10::IValue(config_yaml));

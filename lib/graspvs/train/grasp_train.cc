@@ -173,7 +173,8 @@ nlohmann::json TrainGrasp(const Config& cfg, const std::string& run_dir) {
 
 nlohmann::json ResumeGrasp(const std::string& run_dir, const std::vector<std::string>& overrides) {
   const Config cfg = ResumableConfig(run_dir, overrides);
-  return Run(cfg, ReadGraspConfig(cfg), run_dir, true);
+  const GraspTrainConfig g = ReadGraspConfig(cfg);
+  return LockedRun(run_dir, [&] { return Run(cfg, g, run_dir, true); });
 }
 
 }  // namespace graspvs

@@ -4,7 +4,13 @@
 #include <spdlog/spdlog.h>
 #include <torch/torch.h>
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 
 #include "graspvs/common/error.h"
@@ -19,6 +25,8 @@ namespace graspvs {
 LogFile::LogFile(const std::string& path) {
   auto sink = std::make_shared<spdlog::sinks::basic_file_sink_mt>(path);
   sink->set_pattern("[%Y-%m-%d %H:%M:%S] %l: %v");
+  // Every line reaches the file as it is logged: after a kill -9 the log shows how far it got.
+  spdlog::default_logger()->flush_on(spdlog::level::info);
   spdlog::default_logger()->sinks().push_back(sink);
   sink_ = sink;
 }
@@ -41,21 +49,70 @@ std::unique_ptr<torch::optim::Optimizer> MakeOptimizer(const OptimOptions& o, to
                                                      .schedule_decay(o.schedule_decay));
 }
 
+RunFolderLock::RunFolderLock(const std::string& run_dir) {
+  const std::string path = run_dir + "/.lock";
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw Error(run_dir + ": cannot create the run folder's lock " + path + ": " + std::strerror(errno));
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    ::close(fd_);
+    fd_ = -1;
+    throw Error(run_dir + " is in use by another graspvs process (train or resume): wait for it, or stop it first");
+  }
+}
+
+RunFolderLock::~RunFolderLock() {
+  if (fd_ >= 0) ::close(fd_);  // closing releases the flock
+}
+
+namespace {
+// What a run writes before its first checkpoint: removed when a run fails or never saved a step.
+const char* const kRunFiles[] = {"config.yaml", "splits.json", "train.log", "metrics.jsonl", "loss.png", "checkpoints"};
+
+bool HasCheckpoint(const std::string& run_dir) {
+  return fs::exists(run_dir + "/checkpoints/last.pt") || fs::exists(run_dir + "/checkpoints/best.pt");
+}
+
+void RemoveRunFiles(const std::string& run_dir) {
+  std::error_code ec;
+  for (const char* name : kRunFiles) fs::remove_all(fs::path(run_dir) / name, ec);
+}
+}  // namespace
+
 nlohmann::json NewRun(const std::string& run_dir, const std::function<nlohmann::json()>& body) {
-  if (fs::exists(run_dir + "/config.yaml") || fs::exists(run_dir + "/checkpoints"))
+  const bool started = fs::exists(run_dir + "/config.yaml") || fs::exists(run_dir + "/checkpoints");
+  // A graspvs run always opens train.log first; a folder with run files but no train.log is
+  // someone else's, and is left alone.
+  if (HasCheckpoint(run_dir) || (started && !fs::exists(run_dir + "/train.log")))
     throw Error(run_dir + " already holds a run: resume it with --resume " + run_dir +
                 " or choose another --out");
   const bool created = !fs::exists(run_dir);
+  std::error_code ec;
+  fs::create_directories(run_dir, ec);
+  if (ec) throw Error(run_dir + ": cannot create the run folder: " + ec.message());
+  const RunFolderLock lock(run_dir);
+  if (started) {  // killed before its first checkpoint: nothing to resume, so start over
+    spdlog::warn("{}: a run that never saved a step: starting it over", run_dir);
+    RemoveRunFiles(run_dir);
+  }
   fs::create_directories(run_dir + "/checkpoints");
   try {
     return body();
   } catch (...) {
-    if (created && !fs::exists(run_dir + "/checkpoints/last.pt")) {
-      std::error_code ec;
-      fs::remove_all(run_dir, ec);
+    if (!HasCheckpoint(run_dir)) {
+      if (created) {
+        fs::remove_all(run_dir, ec);
+      } else {
+        RemoveRunFiles(run_dir);
+        fs::remove(run_dir + "/.lock", ec);  // as it was: the process is about to give up the lock
+      }
     }
     throw;
   }
+}
+
+nlohmann::json LockedRun(const std::string& run_dir, const std::function<nlohmann::json()>& body) {
+  const RunFolderLock lock(run_dir);
+  return body();
 }
 
 Config ResumableConfig(const std::string& run_dir, const std::vector<std::string>& overrides) {

@@ -32,9 +32,25 @@ class LogFile {
 
 std::unique_ptr<torch::optim::Optimizer> MakeOptimizer(const OptimOptions& o, torch::nn::Module& m);
 
-// Runs `body` on a new run folder: refuses a folder that already holds a run, and removes the
-// folder again when `body` fails before its first checkpoint (nothing half-written).
+// Runs `body` on a new run folder, holding its lock: refuses a folder that already holds a run
+// (one with a checkpoint), starts over in one whose run never saved a step (killed early), and
+// removes what it wrote again when `body` fails before its first checkpoint.
 nlohmann::json NewRun(const std::string& run_dir, const std::function<nlohmann::json()>& body);
+// Runs `body` (a resume) holding the run folder's lock.
+nlohmann::json LockedRun(const std::string& run_dir, const std::function<nlohmann::json()>& body);
+
+// An exclusive lock on a run folder (flock on DIR/.lock) for as long as the object lives: a
+// second trainer on the same folder gets an Error naming it instead of interleaved checkpoints.
+class RunFolderLock {
+ public:
+  explicit RunFolderLock(const std::string& run_dir);
+  ~RunFolderLock();
+  RunFolderLock(const RunFolderLock&) = delete;
+  RunFolderLock& operator=(const RunFolderLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
 
 // The config of a run folder that can be resumed (config.yaml and checkpoints/last.pt exist),
 // with `overrides` applied.

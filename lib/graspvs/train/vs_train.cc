@@ -121,7 +121,8 @@ nlohmann::json TrainVs(const Config& cfg, const std::string& run_dir) {
 
 nlohmann::json ResumeVs(const std::string& run_dir, const std::vector<std::string>& overrides) {
   const Config cfg = ResumableConfig(run_dir, overrides);
-  return Run(cfg, ReadVsTrainConfig(cfg), run_dir, true);
+  const VsTrainConfig v = ReadVsTrainConfig(cfg);
+  return LockedRun(run_dir, [&] { return Run(cfg, v, run_dir, true); });
 }
 
 }  // namespace graspvs

@@ -8,6 +8,7 @@
 
 #include "graspvs/common/error.h"
 #include "graspvs/common/files.h"
+#include "graspvs/data/image_io.h"
 #include "graspvs/common/rng.h"
 
 namespace graspvs {
@@ -59,8 +60,7 @@ cv::Mat CropPreview(const CornellDataset& ds, const std::vector<CropInstance>& i
     const CropInstance& in = index[k];
     const CornellImage& im = ds.images.at(in.image);
     if (in.image != loaded) {
-      source = cv::imread(im.image_path, cv::IMREAD_COLOR);
-      if (source.empty()) throw ParseError(im.image_path, 0, "image does not decode");
+      source = ReadImage(im.image_path);
       loaded = in.image;
     }
     std::vector<Corners> labels;
