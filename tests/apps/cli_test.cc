@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <random>
 
@@ -241,6 +242,59 @@ TEST(Cli, EvalOfARunWithoutATestSplit) {
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_EQ(r.out, "");
   EXPECT_NE(r.err.find("the split has no test images"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace graspvs
+
+namespace graspvs {
+namespace {
+
+TEST(Cli, PredictOutputsAndImageErrors) {
+  TempDir t;
+  const std::string tiny = " --set data.root=" + test::SampleDir() +
+                           " --set crop.out_size=64 --set crop.stride=200 --set train.batch_size=8"
+                           " --set train.epochs=1 --set train.max_steps=2";
+  ASSERT_EQ(RunGraspvs("--threads 1 -q train" + tiny + " --out " + (t / "run")).exit_code, 0);
+  const std::string predict = "--threads 1 -q predict --checkpoint " + (t / "run") + " --image " +
+                              test::SampleDir() + "/pcd0100r.png";
+  // The extension picks the format: a .jpg is JPEG bytes.
+  auto r = RunGraspvs(predict + " --out " + (t / "o.jpg") + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::ifstream jpg(t / "o.jpg", std::ios::binary);
+  unsigned char magic[2] = {0, 0};
+  jpg.read(reinterpret_cast<char*>(magic), 2);
+  EXPECT_EQ(magic[0], 0xFF);
+  EXPECT_EQ(magic[1], 0xD8);
+  // --out naming a folder: an error naming it, and no temporary file left beside it.
+  std::filesystem::create_directories(t / "dir");
+  r = RunGraspvs(predict + " --out " + (t / "dir"));
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find(t / "dir"), std::string::npos) << r.err;
+  for (const auto& e : std::filesystem::directory_iterator(t.path()))
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+  // An output folder that cannot be created: a user error (exit 1) naming the path.
+  r = RunGraspvs(predict + " --out /proc/graspvs-no/o.png");
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("/proc/graspvs-no/o.png"), std::string::npos) << r.err;
+  // An image over the pixel limit is refused from its header, before decoding.
+  r = RunGraspvs("--max-image-pixels 1000 " + predict.substr(predict.find("-q")));
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("pcd0100r.png: 640 x 480 pixels is over the limit of 1000"), std::string::npos) << r.err;
+  // Not an image at all.
+  t.Write("fake.png", "not a png");
+  r = RunGraspvs("-q predict --checkpoint " + (t / "run") + " --image " + (t / "fake.png"));
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("fake.png: not an image OpenCV can decode"), std::string::npos) << r.err;
+}
+
+TEST(Cli, ScoreRefusesAbsurdCoordinates) {
+  TempDir t;
+  t.Write("a.txt", "1e155 1e155\n1.1e155 1e155\n1.1e155 1.1e155\n1e155 1.1e155\n");
+  const auto r = RunGraspvs("score --gt " + (t / "a.txt") + " --pred " + (t / "a.txt") + " --json");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.out, "");
+  EXPECT_NE(r.err.find("a.txt:1: corner '1e155 1e155' lies outside +-1e6 px"), std::string::npos) << r.err;
 }
 
 }  // namespace

@@ -108,6 +108,10 @@ TEST_F(BrokenInput, LineThatIsNotTwoNumbers) {
   EXPECT_NE(LoadError().find("pcd0100cpos.txt:2:"), std::string::npos);
   t.Write("pcd0100cpos.txt", "1 2\n3 inf\n5 6\n7 8\n");
   EXPECT_NE(LoadError().find("pcd0100cpos.txt:2:"), std::string::npos);
+  // Finite but absurd: refused (identical rectangles at 1e155 px would score Jaccard 0).
+  t.Write("pcd0100cpos.txt", "1 2\n3 4\n1e155 6\n7 8\n");
+  EXPECT_NE(LoadError().find("pcd0100cpos.txt:3: corner '1e155 6' lies outside +-1e6 px"), std::string::npos)
+      << LoadError();
 }
 
 TEST_F(BrokenInput, IncompleteRectangle) {

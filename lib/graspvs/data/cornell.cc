@@ -69,6 +69,9 @@ RectangleFile ReadRectangles(const std::string& path, bool allow_nan) {
     if (std::isnan(x) || std::isnan(y)) {
       if (!allow_nan) throw ParseError(path, line_no, "NaN corner in rectangle");
       block_has_nan = true;
+    } else if (std::abs(x) > kMaxCoordinatePx || std::abs(y) > kMaxCoordinatePx) {
+      // Past this, areas overflow and the Jaccard of a rectangle with itself is 0.
+      throw ParseError(path, line_no, "corner '" + t + "' lies outside +-1e6 px");
     }
     corners[corner++] = {x, y};
     if (corner == 4) {

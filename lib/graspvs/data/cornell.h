@@ -17,6 +17,9 @@ struct RectangleFile {
   std::vector<int> nan_skipped;
 };
 
+// Corner coordinates beyond this are refused (a typo or garbage; the polygon arithmetic would
+// overflow): images are at most a few thousand pixels.
+inline constexpr double kMaxCoordinatePx = 1e6;
 // Parses a CGD rectangle file. CRLF, trailing spaces and blank lines are tolerated. A line that
 // is not two numbers, or a count of corner lines that is not a multiple of 4, throws ParseError
 // naming the file and line. A rectangle with a NaN corner is dropped and listed in nan_skipped
