@@ -32,11 +32,11 @@ done
 import json, sys
 out = sys.argv[1]
 print("\n== grasp CNN on the Cornell sample's test split (rule: angle < 30 deg, Jaccard > 0.25) ==")
-print(f"{'split':6} {'instances':>10} {'accuracy':>9} {'images':>7} {'accuracy':>9} {'batch-1 ms':>11}")
+print(f"{'split':6} {'instances':>10} {'accuracy':>9} {'images':>7} {'accuracy':>9} {'ms/image':>9} {'views':>5}")
 for split in ("iw", "ow"):
     e = json.load(open(f"{out}/{split}/eval.json"))
     i, m = e["instances"], e["images"]
     print(f"{split:6} {i['count']:>10} {100*i['accuracy']:>8.1f}% {m['count']:>7} {100*m['accuracy']:>8.1f}%"
-          f" {e['latency_ms']:>11.2f}")
+          f" {e['latency_ms']:>9.2f} {e.get('test_time_views', 1):>5}")
 print(f"\nruns, loss curves and overlays: {out}/iw, {out}/ow (paper, full CGD: 94.8% IW, 86.9% OW)")
 PY

@@ -236,12 +236,11 @@ TEST(VsPredictor, UntrainedIsReproducible) {
   o.height = 180;
   const auto a = VsPredictor::Untrained("vs4", o).PredictInputs(p.desired.data(), p.current.data(), 1);
   const auto b = VsPredictor::Untrained("vs4", o).PredictInputs(p.desired.data(), p.current.data(), 1);
-  // The same weights give the same answer, though not bit for bit: each predictor times Winograd
-  // against direct convolutions for its shape and keeps the faster, and on a busy machine two
-  // predictors can choose differently (~1e-7 apart). Other weights would be O(1) apart.
+  // The same weights give the same answer bit for bit: the fast path's Winograd-or-direct choice
+  // is a rule of the thread count, not a timing race that load could flip.
   ASSERT_EQ(a.size(), 1u);
   ASSERT_EQ(b.size(), 1u);
-  for (size_t i = 0; i < 6; ++i) EXPECT_NEAR(a[0][i], b[0][i], 1e-6) << i;
+  for (size_t i = 0; i < 6; ++i) EXPECT_EQ(a[0][i], b[0][i]) << i;
   EXPECT_THROW(VsPredictor::Untrained("vs9"), OptionError);
 }
 

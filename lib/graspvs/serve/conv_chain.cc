@@ -3,7 +3,7 @@
 // Layout of this file:
 //   1. the network as data: folded convolutions, linear layers, the head
 //   2. the fallback convolution chain on LibTorch's prepacked mkldnn ops
-//   3. ConvChain: shapes -> plans (oneDNN's, serve/onednn.h: Winograd or direct, timed; else the
+//   3. ConvChain: shapes -> plans (oneDNN's, serve/onednn.h: Winograd at 1 thread, direct at more; else the
 //      fallback)
 //
 // Why oneDNN directly (serve/onednn.h): through LibTorch (torch::mkldnn_convolution,
@@ -222,12 +222,17 @@ ConvChain::Shape& ConvChain::ForShape(int64_t n, int64_t h, int64_t w, int64_t p
               " channels");
   if (dnnl_) {
     using W = EngineOptions::Winograd;
-    std::vector<bool> winograd;
-    if (options_.winograd != W::kOff) winograd.push_back(true);
-    if (options_.winograd != W::kOn) winograd.push_back(false);
+    // kAuto decides by a rule, not by a timing race, so that two predictors (and two runs) with
+    // the same thread count compute the same bits: Winograd at 1 thread, direct at more (what
+    // timing both showed on the grasp CNN here: Winograd 0.77 against 0.90 ms at 1 thread, direct
+    // 0.60 against 0.63 ms at 2). The other is the fallback when the first cannot be built.
+    const bool prefer = options_.winograd == W::kOn || (options_.winograd == W::kAuto && at::get_num_threads() == 1);
+    std::vector<bool> winograd = {prefer};
+    if (options_.winograd == W::kAuto) winograd.push_back(!prefer);
     const std::vector<onednn::Conv> convs = OneDnnConvs(convs_);
     std::vector<std::unique_ptr<onednn::Plan>> plans;
     for (bool wino : winograd) {
+      if (!plans.empty()) break;  // the preferred plan was built: no fallback needed
       std::string why;
       auto plan = onednn::Plan::Build(*dnnl_, convs, first_layer_, wino, {n, in_channels(), h, w, pixel_stride}, &why);
       if (plan)
@@ -236,28 +241,7 @@ ConvChain::Shape& ConvChain::ForShape(int64_t n, int64_t h, int64_t w, int64_t p
         s.note = why;
     }
     if (!plans.empty()) {
-      size_t best = 0;
-      if (plans.size() > 1) {
-        // Which is faster depends on the shape and the thread count (on the grasp CNN Winograd
-        // wins at 1 thread, direct at 2): time both here, interleaved, best of several runs.
-        const at::Tensor x = at::zeros({n, h, w, in_channels()});
-        const int64_t px = pixel_stride == 0 ? oc : pixel_stride;
-        const at::Tensor out = at::empty({n * oh * ow * px});
-        std::vector<double> ms(plans.size(), 1e30);
-        for (int round = 0; round < 8; ++round)
-          for (size_t i = 0; i < plans.size(); ++i) {
-            const auto t0 = std::chrono::steady_clock::now();
-            plans[i]->Run(x.data_ptr<float>(), out.data_ptr<float>());
-            const double t = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-            if (round >= 2) ms[i] = std::min(ms[i], t);  // two warm-up rounds
-          }
-        best = std::min_element(ms.begin(), ms.end()) - ms.begin();
-        std::ostringstream note;
-        note << std::fixed << std::setprecision(3) << " (timed: winograd " << ms[0] << " ms, direct " << ms[1]
-             << " ms, " << at::get_num_threads() << " threads)";
-        s.note = note.str();
-      }
-      s.plan = std::move(plans[best]);
+      s.plan = std::move(plans.front());  // the preferred one if it could be built
       spdlog::debug("{}: {}x{}x{}: {}{}", name_, n, h, w, s.plan->description(), s.note);
       return s;
     }

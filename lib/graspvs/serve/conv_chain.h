@@ -3,8 +3,8 @@
 //  - ConvLayer / LinearLayer: a trained module's layers as plain tensors, batch norm folded in;
 //  - ConvChain: a chain of convolutions (ReLU fused, optional 2x2 max-pool after each) for this
 //    CPU: oneDNN primitives created once per input shape (serve/onednn.h, on the libdnnl.so.2
-//    LibTorch loads), prepacked weights, buffers allocated once, Winograd against direct timed on
-//    first use; with options.onednn off, in a build without oneDNN, or where oneDNN has no plan
+//    LibTorch loads), prepacked weights, buffers allocated once, Winograd at 1 thread and direct
+//    convolutions at more (a rule: the same bits every run); with options.onednn off, in a build without oneDNN, or where oneDNN has no plan
 //    for a shape, LibTorch's prepacked mkldnn ops (torch.jit's optimize_for_inference ones). It reads a channels-last batch and writes its output either
 //    flattened in NCHW order (what a linear layer takes) or channels-last into a caller's buffer,
 //    possibly into a channel slice of a wider map (how Model 3 concatenates for free);

@@ -10,7 +10,8 @@ namespace graspvs {
 struct EngineOptions {
   enum class Winograd { kAuto, kOn, kOff };
   bool onednn = true;                   // oneDNN primitives (serve/onednn.h), when built with oneDNN
-  Winograd winograd = Winograd::kAuto;  // kAuto: time Winograd and direct per shape, keep faster
+  // kAuto: Winograd at 1 thread, direct at more (a rule, so results do not depend on a timing race)
+  Winograd winograd = Winograd::kAuto;
 };
 
 // How one convolution chain of a fast path runs, for one input shape.
