@@ -11,6 +11,7 @@ endif()
 
 option(GRASPVS_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(GRASPVS_WITH_ONEDNN "Fast inference paths on oneDNN primitives (libdnnl-dev); OFF: LibTorch's ops" ON)
+set(GRASPVS_SANITIZE "" CACHE STRING "Build instrumented: a -fsanitize list such as address,undefined (scripts/sanitize.sh)")
 
 # Every dependency is a Debian 12 package (scripts/setup.sh installs them).
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
@@ -51,6 +52,13 @@ if(GRASPVS_WITH_ONEDNN)
 endif()
 
 add_compile_options(-Wall -Wextra)
+if(GRASPVS_SANITIZE)
+  # Our code instrumented; LibTorch, OpenCV and the rest stay as Debian built them.
+  # Undefined behaviour stops the test that hit it rather than printing and going on.
+  add_compile_options(-fsanitize=${GRASPVS_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${GRASPVS_SANITIZE})
+  message(STATUS "graspvs: instrumented with -fsanitize=${GRASPVS_SANITIZE}")
+endif()
 
 add_subdirectory(lib)
 add_subdirectory(apps)

@@ -22,6 +22,7 @@ add_executable(graspvs_core_tests
   config/defaults_test.cc
   data/grasp_codec_test.cc
   data/augment_test.cc
+  data/image_io_test.cc
   data/grasp_batches_test.cc
   eval/stats_test.cc
   serve/window_test.cc
