@@ -11,6 +11,14 @@ endif()
 
 option(GRASPVS_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(GRASPVS_WITH_ONEDNN "Fast inference paths on oneDNN primitives (libdnnl-dev); OFF: LibTorch's ops" ON)
+option(GRASPVS_FUZZ "Build only the torch-free library and the libFuzzer targets (clang; scripts/fuzz.sh)" OFF)
+if(GRASPVS_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "GRASPVS_FUZZ needs clang (libFuzzer): configure with CMAKE_CXX_COMPILER=clang++-14")
+  endif()
+  set(GRASPVS_WITH_ONEDNN OFF)
+  set(GRASPVS_BUILD_TESTS OFF)
+endif()
 set(GRASPVS_SANITIZE "" CACHE STRING "Build instrumented: a -fsanitize list such as address,undefined (scripts/sanitize.sh)")
 
 # Every dependency is a Debian 12 package (scripts/setup.sh installs them).
@@ -22,7 +30,9 @@ find_package(spdlog REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)  # CRC-32 of checkpoint weights
-find_package(Torch REQUIRED)
+if(NOT GRASPVS_FUZZ)
+  find_package(Torch REQUIRED)
+endif()
 
 # oneDNN for the fast inference paths (lib/graspvs/serve/onednn.h): libdnnl-dev's headers and
 # CMake config, linked to the libdnnl.so.2 that LibTorch itself loads. Two oneDNNs in one process
@@ -52,6 +62,10 @@ if(GRASPVS_WITH_ONEDNN)
 endif()
 
 add_compile_options(-Wall -Wextra)
+if(GRASPVS_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 if(GRASPVS_SANITIZE)
   # Our code instrumented; LibTorch, OpenCV and the rest stay as Debian built them.
   # Undefined behaviour stops the test that hit it rather than printing and going on.
@@ -61,6 +75,10 @@ if(GRASPVS_SANITIZE)
 endif()
 
 add_subdirectory(lib)
+if(GRASPVS_FUZZ)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
 add_subdirectory(apps)
 
 if(GRASPVS_BUILD_TESTS)

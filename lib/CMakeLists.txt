@@ -48,6 +48,10 @@ target_link_libraries(graspvs_core
 target_compile_definitions(graspvs_core PUBLIC GRASPVS_VERSION="${PROJECT_VERSION}")
 add_dependencies(graspvs_core check_layers)
 
+if(GRASPVS_FUZZ)
+  return()  # the fuzz build: the torch-free library alone
+endif()
+
 # graspvs_torch: what links LibTorch (models, optimiser, trainer, evaluation, inference).
 add_library(graspvs_torch
   graspvs/models/trunk.cc

@@ -17,6 +17,7 @@ packages=(
   zlib1g-dev                         # CRC-32 of checkpoint weights
   libgtest-dev libboost-dev          # tests: GoogleTest, Boost.Geometry as a polygon reference
   python3-torch                      # benchmarks and reference tests against PyTorch
+  clang-14 libclang-rt-14-dev        # scripts/fuzz.sh: libFuzzer with ASan and UBSan
   opencv-doc                         # its examples/data photos are VS scene textures
 )
 missing=()

@@ -102,6 +102,14 @@ TEST(Splits, FileRoundTripAndValidation) {
   EXPECT_NE(error_of("{\"mode\": \"iw\", \"seed\": 0, \"train\": [100], \"val\": [], \"test\": [101]}")
                 .find("covers 2 of the 85 images"),
             std::string::npos);
+  // Found by fuzz_splits: numbers out of int's range were converted regardless (undefined behaviour).
+  EXPECT_NE(error_of("{\"mode\": \"iw\", \"seed\": 0, \"train\": [1e55], \"val\": [], \"test\": []}")
+                .find("train: '1e+55' is not an image id"),
+            std::string::npos)
+      << error_of("{\"mode\": \"iw\", \"seed\": 0, \"train\": [1e55], \"val\": [], \"test\": []}");
+  EXPECT_NE(error_of("{\"mode\": \"iw\", \"seed\": 1e300, \"train\": [], \"val\": [], \"test\": []}")
+                .find("seed must be a non-negative integer"),
+            std::string::npos);
   // Object-wise file that splits object 0 (images 100 and 101) across train and test.
   std::string train;
   for (int id = 101; id <= 184; ++id) train += (id > 101 ? "," : "") + std::to_string(id);

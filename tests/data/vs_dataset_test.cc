@@ -162,6 +162,31 @@ TEST(VsPairs, SplitsByPairsAndByScenes) {
   EXPECT_THROW(SplitVsPairs(ds, pairs, o), OptionError);  // nothing left to train on
 }
 
+TEST(VsDataset, ManifestErrorsAreParseErrors) {
+  // Found by fuzz_scene_yaml: a section that is not a map made yaml-cpp throw its own error
+  // (exit 3, "internal error"); every malformed manifest is a ParseError naming the file.
+  test::TempDir tmp;
+  const std::string good =
+      "texture: texture.png\nkind: single\nwidth_m: 1\nbackground: 96\nobject_box: [10, 10, 50, 40]\n"
+      "camera: {width: 640, height: 360, fx: 460, fy: 460, cx: 320, cy: 180}\n"
+      "reference: [0.288, 0.344, 0.532, 175.8, -5.5, 90]\n";
+  tmp.Write("ok.yaml", good + "sets: {high: [0, 3], mid: [4, 5], low: [6, 7]}\n");
+  EXPECT_EQ(ReadSceneManifest(tmp / "ok.yaml").mid.last, 5);
+  auto with = [&](const std::string& from, const std::string& to) {
+    std::string s = good;
+    s.replace(s.find(from), from.size(), to);
+    return s;
+  };
+  for (const std::string& bad :
+       {good + "sets:\n  3]\n", good + "sets: [1, 2]\n", good + "sets: {high: 5}\n", std::string("[1, 2]\n"),
+        with("camera: {width: 640, height: 360, fx: 460, fy: 460, cx: 320, cy: 180}", "camera: 3"),
+        with("width_m: 1", "width_m: -1"), with("object_box: [10, 10, 50, 40]", "object_box: [0, 0, 0, 5]"),
+        with("reference: [0.288,", "reference: [1e300,")}) {
+    tmp.Write("m.yaml", bad);
+    EXPECT_THROW(ReadSceneManifest(tmp / "m.yaml"), ParseError) << bad;
+  }
+}
+
 TEST(VsDataset, ReaderErrors) {
   test::TempDir tmp;
   EXPECT_THROW(LoadVsDataset(tmp / "nope"), DataError);

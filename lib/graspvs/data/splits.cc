@@ -72,6 +72,25 @@ void CheckPartition(const std::string& path, const CornellDataset& ds, SplitMode
                     std::to_string(ds.images.size()) + " images at " + ds.root);
 }
 
+// A list of image ids, each an integer in int's range: nlohmann's get<std::vector<int>>() would
+// convert 1e55 to int, which is undefined behaviour (found by fuzz_splits).
+std::vector<int> IdList(const nlohmann::json& j, const std::string& path, const std::string& what) {
+  if (!j.is_array()) throw ParseError(path, 0, what + " must be a list of image ids");
+  std::vector<int> ids;
+  for (const auto& v : j) {
+    if (!v.is_number_integer() || v.get<int64_t>() < 0 || v.get<int64_t>() > 99999999)
+      throw ParseError(path, 0, what + ": '" + v.dump() + "' is not an image id");
+    ids.push_back(static_cast<int>(v.get<int64_t>()));
+  }
+  return ids;
+}
+
+uint64_t SeedOf(const nlohmann::json& j, const std::string& path) {
+  const nlohmann::json& v = j.at("seed");
+  if (!v.is_number_unsigned()) throw ParseError(path, 0, "seed must be a non-negative integer, got " + v.dump());
+  return v.get<uint64_t>();
+}
+
 nlohmann::json ReadPartitionFile(const std::string& path, const char* what) {
   try {
     return ReadJsonFile(path);
@@ -196,8 +215,10 @@ Folds ReadFolds(const std::string& path, const CornellDataset& ds) {
   Folds f;
   try {
     f.mode = SplitModeFromString(j.at("mode").get<std::string>());
-    f.seed = j.at("seed").get<uint64_t>();
-    f.images = j.at("folds").get<std::vector<std::vector<int>>>();
+    f.seed = SeedOf(j, path);
+    const nlohmann::json& folds = j.at("folds");
+    if (!folds.is_array()) throw ParseError(path, 0, "folds must be a list of lists of image ids");
+    for (size_t k = 0; k < folds.size(); ++k) f.images.push_back(IdList(folds[k], path, "fold " + std::to_string(k)));
   } catch (const nlohmann::json::exception& e) {
     throw ParseError(path, 0, std::string("not a folds file: ") + e.what());
   } catch (const OptionError& e) {
@@ -226,10 +247,10 @@ Splits ReadSplits(const std::string& path, const CornellDataset& ds) {
   Splits s;
   try {
     s.mode = SplitModeFromString(j.at("mode").get<std::string>());
-    s.seed = j.at("seed").get<uint64_t>();
-    s.train = j.at("train").get<std::vector<int>>();
-    s.val = j.at("val").get<std::vector<int>>();
-    s.test = j.at("test").get<std::vector<int>>();
+    s.seed = SeedOf(j, path);
+    s.train = IdList(j.at("train"), path, "train");
+    s.val = IdList(j.at("val"), path, "val");
+    s.test = IdList(j.at("test"), path, "test");
   } catch (const nlohmann::json::exception& e) {
     throw ParseError(path, 0, std::string("not a split file: ") + e.what());
   } catch (const OptionError& e) {

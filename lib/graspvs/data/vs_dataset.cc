@@ -110,6 +110,8 @@ YAML::Node Range(const ViewRange& r) {
 
 template <typename T>
 T Need(const YAML::Node& root, const std::string& path, const std::string& key) {
+  // operator[] on a node that is not a map throws yaml-cpp's own error (found by fuzz_scene_yaml).
+  if (!root.IsMap()) throw ParseError(path, root.Mark().line + 1, "expected a map of keys around '" + key + "'");
   const YAML::Node n = root[key];
   if (!n) throw ParseError(path, 0, "missing key '" + key + "'");
   try {
@@ -184,6 +186,7 @@ VsSceneManifest ReadSceneManifest(const std::string& path) {
   if (ref.size() != 6) throw ParseError(path, root["reference"].Mark().line + 1, "reference is 6 numbers");
   std::copy(ref.begin(), ref.end(), m.reference.begin());
   if (const YAML::Node sets = root["sets"]) {
+    if (!sets.IsMap()) throw ParseError(path, sets.Mark().line + 1, "sets is a map {high: [first, last], ...}");
     for (auto [key, range] : {std::pair{"high", &m.high}, {"mid", &m.mid}, {"low", &m.low}}) {
       const auto r = Need<std::vector<int>>(sets, path, key);
       if (r.size() != 2) throw ParseError(path, sets[key].Mark().line + 1, std::string(key) + " is [first, last]");
@@ -191,6 +194,13 @@ VsSceneManifest ReadSceneManifest(const std::string& path) {
     }
   }
   if (root["seed"]) m.seed = Need<uint64_t>(root, path, "seed");
+  if (const std::string why = TableOptions{m.width_m, m.background}.Validate(); !why.empty())
+    throw ParseError(path, 0, why);
+  if (const std::string why = PoseRangeError(m.reference); !why.empty()) throw ParseError(path, 0, "reference: " + why);
+  if (!(std::isfinite(m.object_box.x) && std::isfinite(m.object_box.y) && m.object_box.width > 0 &&
+        m.object_box.height > 0 && m.object_box.width < 1e6 && m.object_box.height < 1e6 &&
+        std::abs(m.object_box.x) < 1e6 && std::abs(m.object_box.y) < 1e6))
+    throw ParseError(path, 0, "object_box must be [x, y, w, h] with w, h > 0 (texture pixels)");
   return m;
 }
 
