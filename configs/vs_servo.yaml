@@ -1,10 +1,14 @@
-# VS Model 1 trained for the closed loop (graspvs servo / grasp-bench), on a CPU (2 cores).
-# Differs from configs/vs_quick.yaml in what the loop needs, not in the network:
+# VS Model 1 trained for the closed loop (scripts/vs_servo.sh: this dataset and training, then
+# on-policy rounds), on a CPU (2 cores). Differs from configs/vs_quick.yaml in what the loop
+# needs, not in the network:
+#  - 32 photos, none showing an object of the grasp benchmark's 14 targets nor Table 8's, each
+#    made into 6 scenes (scenes.copies) that vary what the experiments vary: the desired camera's
+#    height (0.35-0.62 m) and tilt, the photo's width on the table (0.4-1.2 m) and its turn, and
+#    the photo itself (crop, mirror, colour cast, another object pasted beside);
 #  - a Low pose set of a few mm (the paper's: 10 mm, 1 deg), so that pairs near zero
 #    displacement, where the loop spends its last iterations, are a third of the data;
 #  - the relative loss (train.loss): each pair's error weighs against its own label, so the
-#    network is as right in direction at 3 mm as at 80 mm (MSE lets the large pairs dominate);
-#  - 32 scenes, none showing an object of the grasp benchmark's 14 targets nor Table 8's.
+#    network is as right in direction at 3 mm as at 80 mm (MSE lets the large pairs dominate).
 #   build/graspvs vs-dataset make --config configs/vs_servo.yaml    # -> datasets/vs-servo
 #   build/graspvs train --config configs/vs_servo.yaml              # -> runs/vs_servo
 seed: 0
@@ -48,10 +52,21 @@ scenes:
     - book:/usr/share/doc/opencv-doc/examples/data/leuvenA.jpg
     - book:/usr/share/doc/opencv-doc/examples/data/butterfly.jpg
     - glossy:/usr/share/doc/opencv-doc/examples/data/starry_night.jpg
+  copies: 6                 # 192 scenes
+  vary_height_min: 0.35
+  vary_height_max: 0.62
+  vary_width_min: 0.4
+  vary_width_max: 1.2
+  vary_turn_deg: 180
+  vary_tilt_deg: 3
+  vary_crop: 0.6
+  vary_mirror: 0.5
+  vary_colour_sd: 0.06
+  vary_extra_object: 0.3
 poses:
-  high: 960                 # 30 per scene and set: 2,670 pairs per scene, 85,440 in all
-  mid: 960
-  low: 960
+  high: 2304                # 12 per scene and set: 420 pairs per scene, 80,640 in all
+  mid: 2304
+  low: 2304
   high_sd: "0.080 0.080 0.060 5 5 5"
   mid_sd: "0.020 0.020 0.015 1.5 1.5 1.5"
   low_sd: "0.004 0.004 0.003 0.3 0.3 0.3"
@@ -63,7 +78,7 @@ optim:
   name: adam
   lr: 0.001
 train:
-  epochs: 10                # the paper's count: 52 min here (2 threads)
+  epochs: 8                 # round 0 of scripts/vs_servo.sh; the on-policy rounds fine-tune
   batch_size: 32
   log_every: 20
   loss: relative

@@ -39,6 +39,7 @@ add_library(graspvs_core
   graspvs/sim/servo_report.cc
   graspvs/sim/sim_config.cc
   graspvs/sim/grasp_bench.cc
+  graspvs/sim/onpolicy.cc
   graspvs/serve/window.cc
 )
 target_include_directories(graspvs_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -17,6 +17,7 @@ add_executable(graspvs_core_tests
   data/vs_batches_test.cc
   data/vs_make_test.cc
   sim/servo_test.cc
+  sim/onpolicy_test.cc
   apps/cli_test.cc
   config/config_test.cc
   config/defaults_test.cc

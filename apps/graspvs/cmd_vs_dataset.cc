@@ -3,11 +3,17 @@
 
 #include <iostream>
 
+#include <chrono>
+#include <memory>
+
 #include "commands.h"
+#include "controller.h"
 #include "graspvs/data/vs_dataset.h"
 #include "graspvs/data/vs_make.h"
 #include "graspvs/config/config.h"
 #include "graspvs/config/vs_config.h"
+#include "graspvs/sim/onpolicy.h"
+#include "graspvs/sim/sim_config.h"
 
 namespace graspvs::app {
 
@@ -73,15 +79,50 @@ void RegisterVsDataset(CLI::App& root) {
   pairs->callback([] {
     const VsMakeOptions o = ReadVsMakeOptions(Config::Load(config, sets));
     nlohmann::json scenes = nlohmann::json::array();
-    for (int s = 0; s < static_cast<int>(o.scenes.size()); ++s) {
+    for (int s = 0; s < o.NumScenes(); ++s) {
       const auto c = o.SceneCounts(s);
-      scenes.push_back({{"name", o.scenes[s].path}, {"high", c[0]}, {"mid", c[1]}, {"low", c[2]},
+      const std::string copy = o.vary.copies > 1 ? " #" + std::to_string(s % o.vary.copies) : "";
+      scenes.push_back({{"name", o.scenes[s / o.vary.copies].path + copy}, {"high", c[0]}, {"mid", c[1]}, {"low", c[2]},
                         {"pairs", PairCount(c[0], c[1], c[2])}});
     }
     const nlohmann::json j = {{"scenes", scenes}, {"views", o.poses.count[0] + o.poses.count[1] + o.poses.count[2]},
                               {"pairs", o.PlannedPairs()}};
     if (json) return PrintJson(j);
     PrintTable(j);
+  });
+
+  static std::string vs_checkpoint, from;
+  auto* onpolicy = cmd->add_subcommand(
+      "onpolicy", "run a VS controller over a dataset's scenes and write the views it visits, labelled (DAgger)");
+  onpolicy->add_option("--config", config, "YAML config: onpolicy.*, servo.*, robot.*, photometric.*");
+  onpolicy->add_option("--set", sets, "override a key (repeatable)");
+  onpolicy->add_option("--vs-checkpoint", vs_checkpoint, "the VS model that drives (servo.controller cnn)");
+  onpolicy->add_option("--from", from, "VS dataset whose scenes the episodes run on (default: data.root)");
+  onpolicy->add_option("--out", out, "output folder (a VS dataset of one scene per episode)")->required();
+  onpolicy->add_flag("--json", json, "print one JSON object");
+  onpolicy->callback([] {
+    const Config cfg = Config::Load(config, sets);
+    const OnPolicyOptions o = ReadOnPolicyOptions(cfg);
+    const SimConfig sim = ReadSimConfig(cfg);
+    const VsDataset base = LoadVsDataset(from.empty() ? cfg.Get<std::string>("data.root") : from);
+    std::unique_ptr<VsPredictor> holder;
+    const VsController controller = MakeController(sim, vs_checkpoint, &holder);
+    const bool tty = !json && isatty(2);
+    const auto t0 = std::chrono::steady_clock::now();
+    const nlohmann::json s = CollectOnPolicy(base, o, sim, controller, out, [&](int done, int total) {
+      if (!tty) return;
+      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      std::fprintf(stderr, "\r  episode %d/%d, ETA %.0f s  ", done, total, el / done * (total - done));
+      std::fflush(stderr);
+    });
+    if (tty) std::fprintf(stderr, "\n");
+    if (json) return PrintJson(s);
+    std::printf("%d episodes (%d converged, %d lost the target; median final error %.1f mm, %.2f deg): %lld views, "
+                "%lld pairs in %.0f s -> %s\n",
+                s["episodes"].get<int>(), s["converged"].get<int>(), s["lost"].get<int>(),
+                s["median_final_mm"].get<double>(), s["median_final_deg"].get<double>(),
+                static_cast<long long>(s["views"].get<int64_t>()), static_cast<long long>(s["pairs"].get<int64_t>()),
+                s["seconds"].get<double>(), out.c_str());
   });
 
   auto* summary = cmd->add_subcommand("summary", "scenes, views and pairs of a VS dataset folder");

@@ -7,6 +7,7 @@
 #include "graspvs/config/grasp_config.h"
 #include "graspvs/config/vs_config.h"
 #include "graspvs/sim/grasp_bench.h"
+#include "graspvs/sim/onpolicy.h"
 #include "graspvs/sim/sim_config.h"
 
 namespace graspvs {
@@ -55,6 +56,7 @@ TEST(Defaults, GraspConfigIsTheStructs) {
   EXPECT_FIELD(r, train.loader_workers);
   EXPECT_FIELD(r, train.log_every);
   EXPECT_FIELD(r, train.checkpoint_every);
+  EXPECT_FIELD(r, train.init);
   EXPECT_FIELD(r, loss);
   EXPECT_FIELD(r, target);
   EXPECT_FIELD(r, eval.rule.max_angle_deg);
@@ -121,6 +123,29 @@ TEST(Defaults, VsMakeOptionsAreTheStructs) {
   EXPECT_FIELD(r, photo.shadow_darkness);
   EXPECT_FIELD(r, photo.noise_sd);
   EXPECT_FIELD(r, photo.specular);
+  EXPECT_FIELD(r, vary.copies);
+  EXPECT_FIELD(r, vary.height_min);
+  EXPECT_FIELD(r, vary.height_max);
+  EXPECT_FIELD(r, vary.width_min);
+  EXPECT_FIELD(r, vary.width_max);
+  EXPECT_FIELD(r, vary.turn_deg);
+  EXPECT_FIELD(r, vary.tilt_sd_deg);
+  EXPECT_FIELD(r, vary.crop);
+  EXPECT_FIELD(r, vary.mirror);
+  EXPECT_FIELD(r, vary.colour_sd);
+  EXPECT_FIELD(r, vary.extra_object);
+}
+
+TEST(Defaults, OnPolicyOptionsAreTheStruct) {
+  const OnPolicyOptions r = ReadOnPolicyOptions(Config::Defaults());
+  const OnPolicyOptions Default;
+  EXPECT_FIELD(r, episodes);
+  EXPECT_FIELD(r, max_iterations);
+  EXPECT_FIELD(r, keep_every);
+  EXPECT_FIELD(r, desired_views);
+  EXPECT_FIELD(r, desired_sd);
+  EXPECT_FIELD(r, start_sd);
+  EXPECT_FIELD(r, min_visible);
 }
 
 TEST(Defaults, SimConfigIsTheStructs) {

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <opencv2/imgproc.hpp>
+#include <set>
 #include <opencv2/imgcodecs.hpp>
 
 #include "graspvs/common/error.h"
@@ -48,8 +50,7 @@ TEST(VsMake, WritesWhatTheReaderReads) {
   // The Cornell photo's object box comes from its grasp labels, not the central half.
   EXPECT_NE(sc.manifest.object_box.width, 320);
   // Each view is what the manifest's scene looks like from its pose (up to the photometric part).
-  const PlanarScene scene = MakePlanarScene(sc.dir + "/" + sc.manifest.texture, sc.manifest.kind,
-                                            sc.manifest.width_m, sc.manifest.reference, sc.manifest.background);
+  const PlanarScene scene = ManifestScene(sc);
   for (int i : {0, 4, 7}) {
     const cv::Mat saved = cv::imread(sc.ImagePath(i));
     ASSERT_EQ(saved.size(), cv::Size(640, 360));
@@ -84,6 +85,63 @@ TEST(VsMake, RefusesAndLeavesNothing) {
   }
 }
 
+// Copies of each photo, varied: every scene's reference lies in the ranges and shows the whole
+// object, the manifest describes the scene as rendered (turn included), and the varied photo
+// still holds the object where its box says.
+TEST(VsMake, VariedCopiesKeepTheObjectInView) {
+  test::TempDir tmp;
+  const Config cfg = SmallMakeConfig(tmp).With(
+      {"scenes.copies=3", "scenes.vary_height_min=0.35", "scenes.vary_height_max=0.6", "scenes.vary_width_min=0.4",
+       "scenes.vary_width_max=1.2", "scenes.vary_turn_deg=180", "scenes.vary_tilt_deg=4", "scenes.vary_crop=0.6",
+       "scenes.vary_mirror=0.5", "scenes.vary_colour_sd=0.1", "scenes.vary_extra_object=1", "poses.high=12",
+       "poses.mid=12", "poses.low=12"});
+  const VsMakeOptions o = ReadVsMakeOptions(cfg);
+  ASSERT_EQ(o.NumScenes(), 6);
+  MakeVsDataset(o, tmp / "vs");
+  const VsDataset ds = LoadVsDataset(tmp / "vs");
+  ASSERT_EQ(ds.scenes.size(), 6u);
+  EXPECT_EQ(ds.scenes[0].name, "00_single_pcd0100r_c0");
+  EXPECT_EQ(ds.scenes[5].name, "05_glossy_print_c2");
+  const cv::Mat photo = cv::imread(test::SampleDir() + "/pcd0100r.png");
+  std::set<double> heights, widths, turns;
+  for (const VsScene& sc : ds.scenes) {
+    const VsSceneManifest& m = sc.manifest;
+    EXPECT_GE(m.reference[2], 0.35);
+    EXPECT_LE(m.reference[2], 0.6);
+    EXPECT_GE(m.width_m, 0.4);
+    EXPECT_LE(m.width_m, 1.2);
+    heights.insert(m.reference[2]), widths.insert(m.width_m), turns.insert(m.turn_deg);
+    const PlanarScene scene = ManifestScene(sc);
+    EXPECT_GE(VisibleObjectFraction(scene, m.camera, m.reference), 0.999) << sc.name;
+    for (const VsView& v : sc.views) EXPECT_GE(VisibleObjectFraction(scene, m.camera, v.pose), 0.6) << sc.name;
+    for (int i : {0, static_cast<int>(sc.views.size()) - 1}) {  // the views are this scene's
+      cv::Mat diff;
+      cv::absdiff(cv::imread(sc.ImagePath(i)), RenderGeometry(scene, m.camera, sc.views[i].pose), diff);
+      EXPECT_LT(cv::countNonZero(cv::Mat(diff > 90).reshape(1)), 0.02 * 640 * 360 * 3) << sc.name << " view " << i;
+    }
+    if (m.kind != SceneKind::kSingle) continue;
+    // The target is the photo's object, up to the mirror and the colour cast.
+    const cv::Mat texture = cv::imread(sc.dir + "/texture.png");
+    const cv::Rect2d b = m.object_box;
+    ASSERT_GE(b.x, 0);
+    ASSERT_LE(b.x + b.width, texture.cols);
+    const cv::Rect2d src = ObjectBox(test::SampleDir() + "/pcd0100r.png", SceneKind::kSingle, photo.size());
+    EXPECT_NEAR(b.width, src.width, 1e-9);
+    EXPECT_NEAR(b.height, src.height, 1e-9);
+    cv::Mat a, c;
+    cv::cvtColor(photo(cv::Rect(src)), a, cv::COLOR_BGR2GRAY);
+    cv::cvtColor(texture(cv::Rect(b)), c, cv::COLOR_BGR2GRAY);
+    cv::Mat c_flipped, r, r_flipped;
+    cv::flip(c, c_flipped, 1);
+    cv::matchTemplate(a, c, r, cv::TM_CCOEFF_NORMED);  // same size: one correlation, blind to gains
+    cv::matchTemplate(a, c_flipped, r_flipped, cv::TM_CCOEFF_NORMED);
+    EXPECT_GT(std::max(r.at<float>(0, 0), r_flipped.at<float>(0, 0)), 0.95) << sc.name;
+  }
+  EXPECT_EQ(heights.size(), 6u);  // every copy its own
+  EXPECT_EQ(widths.size(), 6u);
+  EXPECT_EQ(turns.size(), 6u);
+}
+
 TEST(VsMake, CountsSpreadOverScenes) {
   VsMakeOptions o;
   o.scenes.resize(3);
@@ -108,7 +166,14 @@ TEST(VsMake, ValidateNamesTheKey) {
       {[](VsMakeOptions& m) { m.poses.sd[2][4] = -1; }, "poses.low_sd"},
       {[](VsMakeOptions& m) { m.poses.count = {1, 1, 1}; }, "poses.low"},  // 3 views for 2 scenes
       {[](VsMakeOptions& m) { m.photo.noise_sd = -1; }, "photometric.noise_sd"},
+      {[](VsMakeOptions& m) { m.vary.copies = 0; }, "scenes.copies"},
+      {[](VsMakeOptions& m) { m.vary.copies = 2; }, "poses.low"},  // 6 views for 4 scenes
+      {[](VsMakeOptions& m) { m.vary.height_max = 0.5; }, "scenes.vary_height_min"},
+      {[](VsMakeOptions& m) { m.vary.width_min = 2, m.vary.width_max = 1; }, "scenes.vary_width_max"},
+      {[](VsMakeOptions& m) { m.vary.crop = 0; }, "scenes.vary_crop"},
+      {[](VsMakeOptions& m) { m.vary.turn_deg = 200; }, "scenes.vary_turn_deg"},
   };
+  o.poses.count = {2, 2, 2};
   for (const auto& [spoil, key] : bad) {
     VsMakeOptions m = o;
     spoil(m);

@@ -184,6 +184,29 @@ TEST_F(VsTrain, RelativeLossTrains) {
   EXPECT_NE(rel[0], mse[0]);  // the same first batch and weights, another loss
 }
 
+// train.init: a new run that starts from another run's weights (an on-policy round fine-tunes the
+// previous round's model). Its first loss is that model's on the first batch, not a fresh one's.
+TEST_F(VsTrain, FineTuneStartsFromAnotherRunsWeights) {
+  test::TempDir t;
+  TrainVs(Config::Load("", Tiny()), t / "a");
+  TrainVs(Config::Load("", Tiny("train.init=" + (t / "a"))), t / "b");
+  TrainVs(Config::Load("", Tiny("train.init=" + (t / "a/checkpoints/best.pt"))), t / "c");
+  const std::vector<double> a = Losses(t / "a"), b = Losses(t / "b"), c = Losses(t / "c");
+  ASSERT_EQ(b.size(), a.size());
+  EXPECT_EQ(b[0], c[0]);  // a run folder means its best.pt
+  EXPECT_NE(b[0], a[0]);  // the same batch and seed, other weights
+  // The model it loads must be the same network.
+  std::vector<std::string> other = Tiny("train.init=" + (t / "a"));
+  other.push_back("model.name=vs2");
+  try {
+    TrainVs(Config::Load("", other), t / "d");
+    ADD_FAILURE();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(t / "a/checkpoints/best.pt"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(t / "d"));
+}
+
 TEST_F(VsTrain, MeaningfulErrors) {
   test::TempDir t;
   auto message = [&](const std::vector<std::string>& sets) -> std::string {

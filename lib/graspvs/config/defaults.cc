@@ -44,6 +44,7 @@ train:
   loader_workers: 1         # threads cutting crops ahead of the optimiser
   log_every: 10             # steps between metrics.jsonl lines and progress updates
   checkpoint_every: 0       # steps between checkpoints/last.pt besides each epoch end (0: off)
+  init: ""                  # start from these weights (.pt or run folder, same model): fine-tuning
   loss: mse                 # VS models: mse (the paper) | relative: each pair's squared error
   loss_floor: 0.3           # over |label|^2 + loss_floor^2 (labels in cm/s, deg/s)
   target: fixed             # grasp CNN: fixed (the paper: one positive drawn per instance, kept) |
@@ -83,6 +84,17 @@ scenes:
   width_m: 1.0              # texture width on the table (height keeps the photo's aspect)
   background: 96            # grey level of the table outside the texture
   min_visible: 0.6          # a view must show this fraction of the object box (else dropped)
+  copies: 1                 # scenes per photo, each varied by the vary_* keys (data/vs_scene.h)
+  vary_height_min: 0        # reference camera height ~ U(min, max) m (both 0: poses.reference's)
+  vary_height_max: 0
+  vary_width_min: 0         # photo width on the table ~ U(min, max) m (both 0: width_m)
+  vary_width_max: 0
+  vary_turn_deg: 0          # photo turned on the table by U(-t, t) deg
+  vary_tilt_deg: 0          # reference alpha, beta + N(0, t) deg
+  vary_crop: 1              # each side of the photo keeps U(c, 1), the object box inside
+  vary_mirror: 0            # probability of a left-right mirror
+  vary_colour_sd: 0         # per-channel gain N(1, sd)
+  vary_extra_object: 0      # probability of pasting another single photo's object beside
 camera:                     # pinhole intrinsics of the rendered views (px)
   width: 640
   height: 360
@@ -139,6 +151,14 @@ grasp_bench:                # the paper's dynamic-grasping protocol (graspvs gra
   width_m: 0.555            # the photo's width on the table: Cornell's scale in the grasp window
   max_error_mm: 10          # the VS must end this close (position)...
   max_error_deg: 3          # ...and this close (each angle) before the grasp
+onpolicy:                   # on-policy VS data (graspvs vs-dataset onpolicy; DAgger, sim/onpolicy.h)
+  episodes: 192             # episode e runs on the dataset's scene e mod scenes
+  max_iterations: 300       # per episode (10 s at 30 Hz); servo.* stops it sooner
+  keep_every: 3             # keep every k-th visited view
+  desired_views: 4          # renders of the desired pose: the episode's Low set
+  desired_sd: "0.004 0.004 0.003 0.3 0.3 0.3"  # desired ~ N(the scene's reference, sd): m, deg
+  start_sd: "0.06 0.06 0.04 3 3 3"  # start ~ N(desired, sd): m, deg
+  min_visible: 0.6          # a visited view is kept when it shows this much of the object box
 predict:                    # grasp CNN on a whole image (predict, eval's image scores, cv, grasp-bench)
   rotations: 1              # test-time augmentation: the window also seen turned by k * 360 / rotations deg...
   mirror: false             # ...and each of those mirrored; the answer is the views' mean (1, false: off)

@@ -44,6 +44,7 @@ TrainOptions ReadTrainOptions(const Config& c) {
   t.loader_workers = c.Get<int>("train.loader_workers");
   t.log_every = c.Get<int>("train.log_every");
   t.checkpoint_every = c.Get<int64_t>("train.checkpoint_every");
+  t.init = c.Get<std::string>("train.init");
   c.Check(t.Validate());
   return t;
 }

@@ -70,6 +70,18 @@ VsMakeOptions ReadVsMakeOptions(const Config& c) {
     m.poses.sd[k] = ReadPoseKey(c, count_key + "_sd");
   }
   m.photo = ReadPhotometricOptions(c);
+  SceneVariation& v = m.vary;
+  v.copies = c.Get<int>("scenes.copies");
+  v.height_min = c.Get<double>("scenes.vary_height_min");
+  v.height_max = c.Get<double>("scenes.vary_height_max");
+  v.width_min = c.Get<double>("scenes.vary_width_min");
+  v.width_max = c.Get<double>("scenes.vary_width_max");
+  v.turn_deg = c.Get<double>("scenes.vary_turn_deg");
+  v.tilt_sd_deg = c.Get<double>("scenes.vary_tilt_deg");
+  v.crop = c.Get<double>("scenes.vary_crop");
+  v.mirror = c.Get<double>("scenes.vary_mirror");
+  v.colour_sd = c.Get<double>("scenes.vary_colour_sd");
+  v.extra_object = c.Get<double>("scenes.vary_extra_object");
   c.Check(m.Validate());
   return m;
 }

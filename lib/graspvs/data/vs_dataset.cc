@@ -1,5 +1,7 @@
 #include "graspvs/data/vs_dataset.h"
 
+#include "graspvs/data/image_io.h"
+
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -140,6 +142,7 @@ void WriteSceneManifest(const std::string& path, const VsSceneManifest& m) {
       << "cy" << YAML::Value << m.camera.cy << YAML::EndMap;
   out << YAML::Key << "reference" << YAML::Value << YAML::Flow
       << std::vector<double>(m.reference.begin(), m.reference.end());
+  if (m.turn_deg != 0) out << YAML::Key << "turn_deg" << YAML::Value << m.turn_deg;
   out << YAML::Key << "sets" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "high" << YAML::Value << YAML::Flow << Range(m.high);
   out << YAML::Key << "mid" << YAML::Value << YAML::Flow << Range(m.mid);
@@ -194,6 +197,11 @@ VsSceneManifest ReadSceneManifest(const std::string& path) {
     }
   }
   if (root["seed"]) m.seed = Need<uint64_t>(root, path, "seed");
+  if (root["turn_deg"]) {
+    m.turn_deg = Need<double>(root, path, "turn_deg");
+    if (!(m.turn_deg >= -180 && m.turn_deg <= 180))
+      throw ParseError(path, root["turn_deg"].Mark().line + 1, "turn_deg must be in [-180, 180]");
+  }
   if (const std::string why = TableOptions{m.width_m, m.background}.Validate(); !why.empty())
     throw ParseError(path, 0, why);
   if (const std::string why = PoseRangeError(m.reference); !why.empty()) throw ParseError(path, 0, "reference: " + why);
@@ -202,6 +210,16 @@ VsSceneManifest ReadSceneManifest(const std::string& path) {
         std::abs(m.object_box.x) < 1e6 && std::abs(m.object_box.y) < 1e6))
     throw ParseError(path, 0, "object_box must be [x, y, w, h] with w, h > 0 (texture pixels)");
   return m;
+}
+
+PlanarScene ManifestScene(const VsScene& sc) {
+  if (!sc.has_manifest) throw DataError(sc.dir + ": no scene.yaml, so no scene to render");
+  const VsSceneManifest& m = sc.manifest;
+  const std::string texture_path = (fs::path(sc.dir) / m.texture).string();
+  PlanarScene s = PlaceTexture(ReadImage(texture_path), m.object_box, m.kind, m.width_m, m.reference, m.background,
+                               m.turn_deg);
+  s.texture_path = texture_path;
+  return s;
 }
 
 VsDataset LoadVsDataset(const std::string& root) {

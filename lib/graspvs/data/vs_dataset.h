@@ -41,6 +41,7 @@ struct VsSceneManifest {
   cv::Rect2d object_box;       // texture pixels
   CameraIntrinsics camera;
   Pose6 reference{};
+  double turn_deg = 0;         // the photo turned on the table (PlaceTexture); optional, 0
   ViewRange high, mid, low;    // empty ranges when absent
   uint64_t seed = 0;
 };
@@ -54,6 +55,10 @@ struct VsScene {
   std::string ImagePath(int view) const;  // of views[view]
   int Count(PoseSet s) const;
 };
+
+// The scene a manifest describes: its texture (read from the scene folder) laid as it was
+// rendered. DataError when the scene has no manifest.
+PlanarScene ManifestScene(const VsScene& scene);
 
 struct VsDataset {
   std::string root;

@@ -18,7 +18,7 @@ namespace fs = std::filesystem;
 namespace graspvs {
 
 std::array<int, 3> VsMakeOptions::SceneCounts(int s) const {
-  const int n = static_cast<int>(scenes.size());
+  const int n = NumScenes();
   std::array<int, 3> out{};
   for (int k = 0; k < 3; ++k) out[k] = poses.count[k] / n + (s < poses.count[k] % n ? 1 : 0);
   return out;
@@ -26,7 +26,7 @@ std::array<int, 3> VsMakeOptions::SceneCounts(int s) const {
 
 int64_t VsMakeOptions::PlannedPairs() const {
   int64_t total = 0;
-  for (int s = 0; s < static_cast<int>(scenes.size()); ++s) {
+  for (int s = 0; s < NumScenes(); ++s) {
     const auto c = SceneCounts(s);
     total += PairCount(c[0], c[1], c[2]);
   }
@@ -50,10 +50,13 @@ VsSceneSpec ParseSceneSpec(const std::string& item) {
 
 namespace {
 
-std::string SceneName(int s, const VsSceneSpec& spec) {
+// "07_single_pcd0153r"; with copies, "007_single_pcd0153r_c1" (wide enough to sort by number).
+std::string SceneName(int s, int scenes, int copies, const VsSceneSpec& spec) {
   char buf[16];
-  std::snprintf(buf, sizeof buf, "%02d_", s);
-  return buf + ToString(spec.kind) + "_" + fs::path(spec.path).stem().string();
+  std::snprintf(buf, sizeof buf, "%0*d_", scenes > 100 ? 3 : 2, s);
+  std::string name = buf + ToString(spec.kind) + "_" + fs::path(spec.path).stem().string();
+  if (copies > 1) name += "_c" + std::to_string(s % copies);
+  return name;
 }
 
 // A contact sheet: each scene's first Low view (the nearest to the reference), 4 per row.
@@ -85,8 +88,9 @@ std::string VsMakeOptions::Validate() const {
     for (double v : poses.sd[k])
       if (!(v >= 0)) return std::string("poses.") + names[k] + "_sd standard deviations must be >= 0";
   }
-  if (poses.count[0] + poses.count[1] + poses.count[2] < 2 * static_cast<int>(scenes.size()))
-    return "poses.low: poses.high + poses.mid + poses.low must give each scene at least 2 views";
+  if (const std::string why = vary.Validate(); !why.empty()) return why;
+  if (poses.count[0] + poses.count[1] + poses.count[2] < 2 * static_cast<int64_t>(NumScenes()))
+    return "poses.low: poses.high + poses.mid + poses.low must give each scene (scenes.copies per photo) at least 2 views";
   return photo.Validate();
 }
 
@@ -97,13 +101,44 @@ nlohmann::json MakeVsDataset(const VsMakeOptions& o, const std::string& out_dir,
   if (fs::exists(out_dir) && !fs::is_empty(out_dir))
     throw Error(out_dir + " exists and is not empty: choose another --out or remove it");
   // Read every texture first: a bad path fails before anything is written.
-  std::vector<PlanarScene> scenes;
+  std::vector<PlanarScene> photos;
   for (const VsSceneSpec& spec : o.scenes) {
     PlanarScene s = MakePlanarScene(spec.path, spec.kind, o.table.width_m, o.poses.reference, o.table.background);
-    if (VisibleObjectFraction(s, o.camera, o.poses.reference) < o.min_visible)
+    if (!o.vary.Varies() && VisibleObjectFraction(s, o.camera, o.poses.reference) < o.min_visible)
       throw OptionError(spec.path + ": the reference pose does not show the object (scenes.min_visible " +
                         std::to_string(o.min_visible) + "); check poses.reference, camera.* and scenes.width_m");
-    scenes.push_back(std::move(s));
+    photos.push_back(std::move(s));
+  }
+  std::vector<const PlanarScene*> singles;  // what scenes.vary_extra_object pastes
+  for (const PlanarScene& p : photos)
+    if (p.kind == SceneKind::kSingle) singles.push_back(&p);
+  // Each photo's copies, varied; a variation whose reference view misses the object is redrawn.
+  std::vector<PlanarScene> scenes;
+  std::vector<Pose6> references;
+  std::vector<double> turns;
+  for (int s = 0; s < o.NumScenes(); ++s) {
+    const int photo = s / o.vary.copies;
+    if (!o.vary.Varies()) {
+      scenes.push_back(photos[photo]);
+      references.push_back(o.poses.reference);
+      turns.push_back(0);
+      continue;
+    }
+    Rng rng(Rng::Derive(o.seed ^ 0x5CE7E5, s));
+    std::vector<const PlanarScene*> others;
+    for (const PlanarScene* p : singles)
+      if (p != &photos[photo]) others.push_back(p);
+    for (int tries = 0;; ++tries) {
+      if (tries == 100)
+        throw OptionError(o.scenes[photo].path + ": 100 varied scenes in a row do not show the object from their "
+                          "reference pose; narrow scenes.vary_height, vary_width or vary_tilt_deg");
+      VariedScene v = VaryScene(photos[photo], o.poses.reference, o.table.width_m, o.vary, others, rng);
+      if (VisibleObjectFraction(v.scene, o.camera, v.reference) < std::max(o.min_visible, 0.999)) continue;
+      scenes.push_back(std::move(v.scene));
+      references.push_back(v.reference);
+      turns.push_back(v.turn_deg);
+      break;
+    }
   }
   const fs::path out = fs::path(out_dir).lexically_normal();
   const fs::path tmp = out.string() + ".partial";
@@ -116,7 +151,9 @@ nlohmann::json MakeVsDataset(const VsMakeOptions& o, const std::string& out_dir,
   try {
     for (int s = 0; s < static_cast<int>(scenes.size()); ++s) {
       const PlanarScene& scene = scenes[s];
-      const std::string name = SceneName(s, o.scenes[s]);
+      const Pose6& reference = references[s];
+      const VsSceneSpec& spec = o.scenes[s / o.vary.copies];
+      const std::string name = SceneName(s, o.NumScenes(), o.vary.copies, spec);
       const fs::path dir = tmp / name;
       fs::create_directories(dir);
       cv::imwrite((dir / "texture.png").string(), scene.texture);
@@ -130,7 +167,8 @@ nlohmann::json MakeVsDataset(const VsMakeOptions& o, const std::string& out_dir,
       m.background = scene.background;
       m.object_box = scene.object_box;
       m.camera = o.camera;
-      m.reference = o.poses.reference;
+      m.reference = reference;
+      m.turn_deg = turns[s];
       m.seed = o.seed;
       ViewRange* ranges[3] = {&m.high, &m.mid, &m.low};
       int dropped = 0;
@@ -142,9 +180,9 @@ nlohmann::json MakeVsDataset(const VsMakeOptions& o, const std::string& out_dir,
           v.set = static_cast<PoseSet>(k);
           for (int tries = 0;; ++tries) {
             if (tries == 1000)
-              throw OptionError(o.scenes[s].path + ": 1000 poses in a row miss the object; lower poses." +
+              throw OptionError(spec.path + ": 1000 poses in a row miss the object; lower poses." +
                                 ToString(v.set) + "_sd or scenes.min_visible");
-            for (int a = 0; a < 6; ++a) v.pose[a] = o.poses.reference[a] + o.poses.sd[k][a] * rng.Normal();
+            for (int a = 0; a < 6; ++a) v.pose[a] = reference[a] + o.poses.sd[k][a] * rng.Normal();
             if (VisibleObjectFraction(scene, o.camera, v.pose) >= o.min_visible) break;
             ++dropped;  // the authors too kept only the views that show the object
           }
@@ -160,7 +198,8 @@ nlohmann::json MakeVsDataset(const VsMakeOptions& o, const std::string& out_dir,
       WriteVsLabels((dir / "Labels.txt").string(), views);
       WriteSceneManifest((dir / "scene.yaml").string(), m);
       const int64_t pairs = PairCount(counts[0], counts[1], counts[2]);
-      summary["scenes"].push_back({{"name", name}, {"texture", o.scenes[s].path}, {"kind", ToString(scene.kind)},
+      summary["scenes"].push_back({{"name", name}, {"texture", spec.path}, {"kind", ToString(scene.kind)},
+                                   {"width_m", scene.width_m}, {"reference", reference},
                                    {"high", counts[0]}, {"mid", counts[1]}, {"low", counts[2]},
                                    {"dropped", dropped}, {"pairs", pairs}});
       views_total += static_cast<int64_t>(views.size());

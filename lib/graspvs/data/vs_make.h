@@ -37,7 +37,10 @@ struct VsMakeOptions {
   CameraIntrinsics camera;
   PoseSets poses;
   PhotometricOptions photo;
+  SceneVariation vary;  // scenes.copies and scenes.vary_*: each photo gives vary.copies scenes
 
+  // Scenes the dataset will hold: every photo's copies (scene s is photo s / copies).
+  int NumScenes() const { return static_cast<int>(scenes.size()) * vary.copies; }
   // Views of each set in scene `s`: the totals spread evenly, the remainder to the first scenes.
   std::array<int, 3> SceneCounts(int s) const;
   // Pairs the configuration gives, from the counts alone (nothing rendered).
@@ -46,7 +49,8 @@ struct VsMakeOptions {
 };
 // Writes one folder per scene into `out_dir` (created; an existing non-empty folder is refused),
 // through a temporary sibling folder renamed at the end: an interrupted run leaves nothing.
-// Views that show less than min_visible of the object are redrawn (and counted as dropped).
+// Views that show less than min_visible of the object are redrawn (and counted as dropped); so
+// is a scene variation whose reference view does not show it.
 // `progress(scene, scenes)` is called after each scene. Returns a summary (also summary.json).
 nlohmann::json MakeVsDataset(const VsMakeOptions& o, const std::string& out_dir,
                              const std::function<void(int, int)>& progress = {});

@@ -88,10 +88,18 @@ Eigen::Vector3d PlanarScene::TableAt(double u, double v) const {
 
 PlanarScene MakePlanarScene(const std::string& texture_path, SceneKind kind, double width_m,
                             const Pose6& reference, int background) {
-  PlanarScene s;
+  const cv::Mat texture = ReadImage(texture_path);
+  PlanarScene s = PlaceTexture(texture, ObjectBox(texture_path, kind, texture.size()), kind, width_m, reference,
+                               background);
   s.texture_path = texture_path;
+  return s;
+}
+
+PlanarScene PlaceTexture(const cv::Mat& texture, const cv::Rect2d& object_box, SceneKind kind, double width_m,
+                         const Pose6& reference, int background, double turn_deg) {
+  PlanarScene s;
   s.kind = kind;
-  s.texture = ReadImage(texture_path);
+  s.texture = texture;
   if (!(width_m > 0)) throw OptionError("scenes.width_m must be > 0");
   s.width_m = width_m;
   s.background = background;
@@ -105,8 +113,104 @@ PlanarScene MakePlanarScene(const std::string& texture_path, SceneKind kind, dou
   s.u_axis = x.norm() > 1e-6 ? x.normalized() : Eigen::Vector2d(1, 0);
   s.v_axis = Eigen::Vector2d(-s.u_axis.y(), s.u_axis.x());
   if (s.v_axis.dot(y) < 0) s.v_axis = -s.v_axis;
-  s.object_box = ObjectBox(texture_path, kind, s.texture.size());
+  if (turn_deg != 0) {
+    const Eigen::Rotation2Dd turn(turn_deg * M_PI / 180);
+    s.u_axis = turn * s.u_axis;
+    s.v_axis = turn * s.v_axis;
+  }
+  s.object_box = object_box;
   return s;
+}
+
+bool SceneVariation::Varies() const {
+  return height_max > 0 || width_max > 0 || turn_deg != 0 || tilt_sd_deg != 0 || crop < 1 || mirror > 0 ||
+         colour_sd > 0 || extra_object > 0;
+}
+
+std::string SceneVariation::Validate() const {
+  if (copies < 1 || copies > 10000) return "scenes.copies must be in [1, 10000]";
+  if (!(height_min >= 0 && height_max >= height_min && height_max < 100))
+    return "scenes.vary_height_max must be >= scenes.vary_height_min >= 0 and < 100 m (both 0: poses.reference's)";
+  if (height_max > 0 && !(height_min > 0)) return "scenes.vary_height_min must be > 0 m";
+  if (!(width_min >= 0 && width_max >= width_min && width_max < 100))
+    return "scenes.vary_width_max must be >= scenes.vary_width_min >= 0 and < 100 m (both 0: scenes.width_m)";
+  if (width_max > 0 && !(width_min > 0)) return "scenes.vary_width_min must be > 0 m";
+  if (!(turn_deg >= 0 && turn_deg <= 180)) return "scenes.vary_turn_deg must be in [0, 180]";
+  if (!(tilt_sd_deg >= 0 && tilt_sd_deg <= 30)) return "scenes.vary_tilt_deg must be in [0, 30]";
+  if (!(crop > 0 && crop <= 1)) return "scenes.vary_crop must be in (0, 1]";
+  if (!(mirror >= 0 && mirror <= 1)) return "scenes.vary_mirror must be in [0, 1]";
+  if (!(colour_sd >= 0 && colour_sd <= 0.5)) return "scenes.vary_colour_sd must be in [0, 0.5]";
+  if (!(extra_object >= 0 && extra_object <= 1)) return "scenes.vary_extra_object must be in [0, 1]";
+  return "";
+}
+
+namespace {
+
+double UniformIn(Rng& rng, double lo, double hi) { return lo + (hi - lo) * rng.Uniform01(); }
+
+// Pastes `from`'s object box (with a margin) into `to` where it does not cover `keep`; false
+// when there is no room.
+bool PasteObject(const PlanarScene& from, const cv::Rect2d& keep, cv::Mat& to, Rng& rng) {
+  const cv::Rect whole(0, 0, from.texture.cols, from.texture.rows);
+  const cv::Rect2d& b = from.object_box;
+  const cv::Rect src = cv::Rect(cv::Point(b.x - 0.1 * b.width, b.y - 0.1 * b.height),
+                                cv::Point(b.x + 1.1 * b.width, b.y + 1.1 * b.height)) & whole;
+  if (src.width < 4 || src.height < 4 || src.width >= to.cols || src.height >= to.rows) return false;
+  const cv::Rect2d keep_margin(keep.x - 8, keep.y - 8, keep.width + 16, keep.height + 16);
+  for (int tries = 0; tries < 20; ++tries) {
+    const cv::Rect dst(static_cast<int>(rng.Uniform(to.cols - src.width + 1)),
+                       static_cast<int>(rng.Uniform(to.rows - src.height + 1)), src.width, src.height);
+    if ((cv::Rect2d(dst) & keep_margin).area() > 0) continue;
+    from.texture(src).copyTo(to(dst));
+    return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+VariedScene VaryScene(const PlanarScene& base, const Pose6& reference, double width_m, const SceneVariation& v,
+                      const std::vector<const PlanarScene*>& others, Rng& rng) {
+  cv::Mat texture = base.texture.clone();
+  cv::Rect2d box = base.object_box;
+  if (v.crop < 1) {  // a window of the photo that still holds the object box
+    const int W = texture.cols, H = texture.rows;
+    const int w = std::min(W, std::max(static_cast<int>(std::ceil(box.width)) + 2, static_cast<int>(W * UniformIn(rng, v.crop, 1))));
+    const int h = std::min(H, std::max(static_cast<int>(std::ceil(box.height)) + 2, static_cast<int>(H * UniformIn(rng, v.crop, 1))));
+    const int x_lo = std::clamp(static_cast<int>(std::ceil(box.x + box.width)) - w, 0, W - w);
+    const int x_hi = std::clamp(static_cast<int>(std::floor(box.x)), x_lo, W - w);
+    const int y_lo = std::clamp(static_cast<int>(std::ceil(box.y + box.height)) - h, 0, H - h);
+    const int y_hi = std::clamp(static_cast<int>(std::floor(box.y)), y_lo, H - h);
+    const int x0 = x_lo + static_cast<int>(rng.Uniform(x_hi - x_lo + 1));
+    const int y0 = y_lo + static_cast<int>(rng.Uniform(y_hi - y_lo + 1));
+    texture = texture(cv::Rect(x0, y0, w, h)).clone();
+    box.x -= x0;
+    box.y -= y0;
+  }
+  if (v.extra_object > 0 && !others.empty() && rng.Uniform01() < v.extra_object)
+    PasteObject(*others[rng.Uniform(others.size())], box, texture, rng);
+  if (v.mirror > 0 && rng.Uniform01() < v.mirror) {
+    cv::flip(texture, texture, 1);
+    box.x = texture.cols - box.x - box.width;
+  }
+  if (v.colour_sd > 0) {
+    cv::Scalar gain;
+    for (int c = 0; c < 3; ++c) gain[c] = std::clamp(1 + v.colour_sd * rng.Normal(), 0.7, 1.3);
+    cv::multiply(texture, gain, texture);  // saturates at 255
+  }
+  VariedScene out;
+  out.reference = reference;
+  if (v.height_max > 0) out.reference[2] = UniformIn(rng, v.height_min, v.height_max);
+  if (v.tilt_sd_deg > 0) {
+    out.reference[3] += v.tilt_sd_deg * rng.Normal();
+    out.reference[4] += v.tilt_sd_deg * rng.Normal();
+  }
+  const double width = v.width_max > 0 ? UniformIn(rng, v.width_min, v.width_max) : width_m;
+  const double turn = v.turn_deg > 0 ? UniformIn(rng, -v.turn_deg, v.turn_deg) : 0;
+  out.turn_deg = turn;
+  out.scene = PlaceTexture(texture, box, base.kind, width, out.reference, base.background, turn);
+  out.scene.texture_path = base.texture_path;
+  return out;
 }
 
 Eigen::Matrix3d TextureToImage(const PlanarScene& s, const CameraIntrinsics& k, const Pose6& pose) {

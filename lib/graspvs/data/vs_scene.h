@@ -8,11 +8,14 @@
 #include <cstdint>
 #include <opencv2/core.hpp>
 #include <string>
+#include <vector>
 
 #include "graspvs/geometry/camera.h"
 #include "graspvs/geometry/pose.h"
 
 namespace graspvs {
+
+class Rng;
 
 // What kind of photo the texture is: it decides the object box and the glossy highlight.
 enum class SceneKind { kSingle, kMultiple, kBook, kGlossy };
@@ -61,6 +64,39 @@ struct PlanarScene {
 // is ObjectBox's.
 PlanarScene MakePlanarScene(const std::string& texture_path, SceneKind kind, double width_m,
                             const Pose6& reference, int background);
+// The same for a texture in memory, with its object box given; the photo is then turned on the
+// table by `turn_deg` about the point under the reference camera.
+PlanarScene PlaceTexture(const cv::Mat& texture, const cv::Rect2d& object_box, SceneKind kind, double width_m,
+                         const Pose6& reference, int background, double turn_deg = 0);
+
+// How the VS dataset makes several scenes of one photo (scenes.copies, scenes.vary_*), so that
+// a model sees the desired views the experiments use: other heights, tilts, texture scales and
+// turns, and photos cropped, mirrored, colour-cast and with another object beside the target.
+// The defaults vary nothing.
+struct SceneVariation {
+  int copies = 1;                        // scenes per photo
+  double height_min = 0, height_max = 0;  // reference camera height U(min, max), m (0, 0: poses.reference's)
+  double width_min = 0, width_max = 0;   // photo width on the table U(min, max), m (0, 0: scenes.width_m)
+  double turn_deg = 0;                   // photo turned on the table by U(-turn, turn)
+  double tilt_sd_deg = 0;                // reference alpha and beta + N(0, sd)
+  double crop = 1;                       // each side of the photo keeps U(crop, 1), the object box inside
+  double mirror = 0;                     // probability of a left-right mirror
+  double colour_sd = 0;                  // per-channel gain N(1, sd), clipped to [0.7, 1.3]
+  double extra_object = 0;               // probability of pasting another photo's object beside
+  bool Varies() const;
+  std::string Validate() const;          // "" or "scenes.<key> ..."
+};
+
+// One varied copy of a scene: the photo changed and laid anew, and its reference pose.
+struct VariedScene {
+  PlanarScene scene;
+  Pose6 reference{};
+  double turn_deg = 0;  // how the photo was turned on the table (PlaceTexture)
+};
+// `base` is the photo as MakePlanarScene lays it; `others` are photos whose object boxes may be
+// pasted beside its own (extra_object). Draws from `rng`; the object box keeps the target.
+VariedScene VaryScene(const PlanarScene& base, const Pose6& reference, double width_m, const SceneVariation& v,
+                      const std::vector<const PlanarScene*>& others, Rng& rng);
 
 // The photo's object box: a Cornell image's labelled grasps (their bounding box, from the
 // cpos file beside it), else the central half of the photo.

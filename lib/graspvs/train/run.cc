@@ -14,6 +14,7 @@
 #include <filesystem>
 
 #include "graspvs/common/error.h"
+#include "graspvs/models/checkpoint.h"
 #include "graspvs/optim/nadam.h"
 #include "graspvs/train/checkpoint.h"
 #include "graspvs/train/hooks.h"
@@ -129,6 +130,10 @@ TrainState RunTrainer(TrainTask& task, torch::optim::Optimizer& optimizer, const
   if (resume) {
     RestoreCheckpoint(run_dir + "/checkpoints/last.pt", *task.model(), optimizer, trainer.state());
     spdlog::info("resumed at epoch {} step {}", trainer.state().epoch, trainer.state().step);
+  } else if (!t.init.empty()) {  // fine-tuning: the weights of another run, a fresh optimiser
+    const std::string path = ResolveCheckpoint(t.init);
+    LoadCheckpointWeights(path, *task.model());
+    spdlog::info("weights from {}", path);
   }
   trainer.AddHook(MakeMetricsHook(run_dir));
   trainer.AddHook(MakeCheckpointHook(run_dir, cfg.Dump(), t.checkpoint_every));

@@ -1,0 +1,172 @@
+#include "graspvs/sim/onpolicy.h"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+
+#include "graspvs/common/error.h"
+#include "graspvs/common/files.h"
+#include "graspvs/common/rng.h"
+#include "graspvs/config/vs_config.h"
+
+namespace fs = std::filesystem;
+
+namespace graspvs {
+
+std::string OnPolicyOptions::Validate() const {
+  if (episodes < 1 || episodes > 1000000) return "onpolicy.episodes must be in [1, 1000000]";
+  if (max_iterations < 1 || max_iterations > 100000) return "onpolicy.max_iterations must be in [1, 100000]";
+  if (keep_every < 1) return "onpolicy.keep_every must be >= 1";
+  if (desired_views < 1 || desired_views > 100) return "onpolicy.desired_views must be in [1, 100]";
+  for (double v : desired_sd)
+    if (!(v >= 0)) return "onpolicy.desired_sd standard deviations must be >= 0";
+  for (double v : start_sd)
+    if (!(v >= 0)) return "onpolicy.start_sd standard deviations must be >= 0";
+  if (!(min_visible >= 0 && min_visible <= 1)) return "onpolicy.min_visible must be in [0, 1]";
+  return "";
+}
+
+OnPolicyOptions ReadOnPolicyOptions(const Config& c) {
+  OnPolicyOptions o;
+  o.episodes = c.Get<int>("onpolicy.episodes");
+  o.max_iterations = c.Get<int>("onpolicy.max_iterations");
+  o.keep_every = c.Get<int>("onpolicy.keep_every");
+  o.desired_views = c.Get<int>("onpolicy.desired_views");
+  o.desired_sd = ReadPoseKey(c, "onpolicy.desired_sd");
+  o.start_sd = ReadPoseKey(c, "onpolicy.start_sd");
+  o.min_visible = c.Get<double>("onpolicy.min_visible");
+  c.Check(o.Validate());
+  return o;
+}
+
+namespace {
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+void WriteView(const fs::path& dir, int n, const cv::Mat& img) {
+  const std::string path = (dir / (std::to_string(n) + ".png")).string();
+  if (!cv::imwrite(path, img, {cv::IMWRITE_PNG_COMPRESSION, 1})) throw Error(path + ": cannot write");
+}
+
+}  // namespace
+
+nlohmann::json CollectOnPolicy(const VsDataset& base, const OnPolicyOptions& o, const SimConfig& sim,
+                               const VsController& controller, const std::string& out_dir,
+                               const std::function<void(int, int)>& progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (const std::string why = o.Validate(); !why.empty()) throw OptionError(why);
+  std::vector<const VsScene*> scenes;
+  for (const VsScene& s : base.scenes)
+    if (s.has_manifest) scenes.push_back(&s);
+  if (scenes.empty()) throw DataError(base.root + ": no scene with a scene.yaml to run episodes on");
+  if (fs::exists(out_dir) && !fs::is_empty(out_dir))
+    throw Error(out_dir + " exists and is not empty: choose another --out or remove it");
+  const fs::path out = fs::path(out_dir).lexically_normal();
+  const fs::path tmp = out.string() + ".partial";
+  const std::string prefix = out.filename().string();
+  std::error_code ec;
+  fs::remove_all(tmp, ec);
+  fs::create_directories(tmp);
+  ServoOptions servo = sim.servo;
+  servo.max_iterations = o.max_iterations;
+  const PhotometricOptions still = sim.photo.WithoutVariation();
+  int64_t views_total = 0, pairs_total = 0;
+  int converged = 0, lost = 0;
+  std::vector<double> final_mm, final_deg;
+  nlohmann::json episodes = nlohmann::json::array();
+  try {
+    for (int e = 0; e < o.episodes; ++e) {
+      const VsScene& sc = *scenes[e % scenes.size()];
+      const PlanarScene scene = ManifestScene(sc);
+      const CameraIntrinsics& camera = sc.manifest.camera;
+      Rng rng(Rng::Derive(sim.seed ^ 0x0DA66E4, e));
+      Pose6 desired = sc.manifest.reference, start;
+      for (int a = 0; a < 6; ++a) desired[a] += o.desired_sd[a] * rng.Normal();
+      for (int tries = 0;; ++tries) {  // a start that shows the object, as the experiments'
+        if (tries == 1000)
+          throw OptionError(sc.dir + ": 1000 start poses in a row miss the object; lower onpolicy.start_sd");
+        start = desired;
+        for (int a = 0; a < 6; ++a) start[a] += o.start_sd[a] * rng.Normal();
+        if (VisibleObjectFraction(scene, camera, start) >= o.min_visible) break;
+      }
+      const uint64_t episode_seed = rng.Next();
+      const ServoResult r = RunServo(scene, camera, desired, start, controller, sim.robot, servo, sim.photo, episode_seed);
+      converged += r.converged;
+      lost += r.stop_reason == "target_lost";
+      final_mm.push_back(std::hypot(r.final_error[0], r.final_error[1], r.final_error[2]));
+      final_deg.push_back(std::max({std::abs(r.final_error[3]), std::abs(r.final_error[4]), std::abs(r.final_error[5])}));
+
+      char name[32];
+      std::snprintf(name, sizeof name, "_e%04d", e);
+      const fs::path dir = tmp / (prefix + name);
+      fs::create_directories(dir);
+      fs::copy_file(fs::path(sc.dir) / sc.manifest.texture, dir / "texture.png");
+      std::vector<VsView> views;
+      for (int k = 0; k < o.desired_views; ++k) {  // the first as the loop sees it, the rest as captures
+        VsView v;
+        v.n = k;
+        v.pose = desired;
+        v.set = PoseSet::kLow;
+        WriteView(dir, k, k == 0 ? RenderView(scene, camera, desired, still, 0)
+                                 : RenderView(scene, camera, desired, sim.photo, Rng::Derive(episode_seed, 1000000 + k)));
+        views.push_back(v);
+      }
+      for (size_t i = 0; i < r.steps.size(); i += o.keep_every) {
+        const ServoStep& s = r.steps[i];
+        if (s.visible < o.min_visible) continue;
+        VsView v;
+        v.n = static_cast<int>(views.size());
+        v.pose = s.pose;
+        v.set = PoseSet::kHigh;
+        // The frame the loop saw: the episode's light, that iteration's noise (RunServo's seeds).
+        WriteView(dir, v.n, RenderView(scene, camera, s.pose, sim.photo, Rng::Derive(episode_seed, 0x11647),
+                                       Rng::Derive(episode_seed, i)));
+        views.push_back(v);
+      }
+      VsSceneManifest m = sc.manifest;
+      m.texture = "texture.png";
+      m.reference = desired;
+      m.seed = sim.seed;
+      m.low = {0, o.desired_views - 1};
+      m.high = {o.desired_views, static_cast<int>(views.size()) - 1};
+      m.mid = {};
+      WriteVsLabels((dir / "Labels.txt").string(), views);
+      WriteSceneManifest((dir / "scene.yaml").string(), m);
+      const int visited = static_cast<int>(views.size()) - o.desired_views;
+      const int64_t pairs = PairCount(visited, 0, o.desired_views);
+      views_total += static_cast<int64_t>(views.size());
+      pairs_total += pairs;
+      episodes.push_back({{"name", prefix + name}, {"scene", sc.name}, {"stop_reason", r.stop_reason},
+                          {"iterations", r.iterations}, {"final_error", r.final_error}, {"views", views.size()},
+                          {"pairs", pairs}});
+      if (progress) progress(e + 1, o.episodes);
+    }
+    nlohmann::json summary = {
+        {"root", out.string()},         {"from", base.root},
+        {"episodes", o.episodes},       {"views", views_total},
+        {"pairs", pairs_total},         {"converged", converged},
+        {"lost", lost},                 {"median_final_mm", Median(final_mm)},
+        {"median_final_deg", Median(final_deg)},
+        {"seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()},
+        {"per_episode", episodes}};
+    WriteJsonFile((tmp / "summary.json").string(), summary);
+    if (fs::exists(out)) fs::remove(out);  // an empty folder
+    if (out.has_parent_path()) fs::create_directories(out.parent_path());
+    fs::rename(tmp, out);
+    summary.erase("per_episode");
+    return summary;
+  } catch (...) {
+    fs::remove_all(tmp, ec);
+    throw;
+  }
+}
+
+}  // namespace graspvs

@@ -1,0 +1,43 @@
+// On-policy data for a learned controller (DAgger): run it in the simulator over the training
+// scenes from the experiments' start distribution, keep the views it visits, and write each
+// episode as a scene folder of the VS dataset whose labels are the exact velocity to its desired
+// pose (the dataset's label function, from the poses in Labels.txt). Training on these states,
+// the ones the controller itself reaches, is what a fixed set of pairs around a reference does
+// not teach. No LibTorch: the controller is a function.
+#pragma once
+
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "graspvs/config/config.h"
+#include "graspvs/data/vs_dataset.h"
+#include "graspvs/sim/servo.h"
+#include "graspvs/sim/sim_config.h"
+
+namespace graspvs {
+
+struct OnPolicyOptions {
+  int episodes = 192;
+  int max_iterations = 300;     // per episode: 10 s at 30 Hz
+  int keep_every = 3;           // keep every k-th visited view (neighbours are near copies)
+  int desired_views = 4;        // renders of the desired pose (the Low set; among them the label is 0)
+  Pose6 desired_sd{0.004, 0.004, 0.003, 0.3, 0.3, 0.3};  // desired = the scene's reference + N(0, sd)
+  Pose6 start_sd{0.06, 0.06, 0.04, 3, 3, 3};  // start = desired + N(0, sd) per axis, m and deg
+  double min_visible = 0.6;     // a visited view is kept when it shows this much of the object
+  std::string Validate() const;  // "" or "onpolicy.<key> ..."
+};
+OnPolicyOptions ReadOnPolicyOptions(const Config& c);
+
+// Episodes over the scenes of `base` (each with a manifest), episode e on scene e mod scenes; the
+// controller runs under sim.robot and sim.servo (its stop rule ends an episode early), frames with
+// sim.photo's variation. Writes out_dir/<name>_e<k>/ (texture.png, Labels.txt, scene.yaml: the
+// desired renders are the Low set, the visited views the High set) through out_dir.partial,
+// renamed at the end; an existing non-empty out_dir is refused. Deterministic in (sim.seed, the
+// controller). Returns {"episodes", "views", "pairs", "converged", "lost", "median_final_mm",
+// "median_final_deg", "seconds"} (also summary.json).
+nlohmann::json CollectOnPolicy(const VsDataset& base, const OnPolicyOptions& o, const SimConfig& sim,
+                               const VsController& controller, const std::string& out_dir,
+                               const std::function<void(int, int)>& progress = {});
+
+}  // namespace graspvs

@@ -1,0 +1,133 @@
+#include "graspvs/sim/onpolicy.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+
+#include "graspvs/common/error.h"
+#include "graspvs/config/config.h"
+#include "graspvs/config/vs_config.h"
+#include "graspvs/data/vs_batches.h"
+#include "graspvs/data/vs_make.h"
+#include "test_util.h"
+
+namespace fs = std::filesystem;
+
+namespace graspvs {
+namespace {
+
+// A two-scene dataset whose scenes are varied copies (turned, other heights and widths).
+VsDataset SmallDataset(const test::TempDir& tmp) {
+  tmp.Write("make.yaml",
+            "scenes:\n"
+            "  textures: [single:" + test::SampleDir() + "/pcd0110r.png]\n"
+            "  copies: 2\n  vary_height_min: 0.4\n  vary_height_max: 0.6\n  vary_width_min: 0.6\n"
+            "  vary_width_max: 1.0\n  vary_turn_deg: 90\n"
+            "poses: {high: 2, mid: 2, low: 2}\n");
+  MakeVsDataset(ReadVsMakeOptions(Config::Load(tmp / "make.yaml")), tmp / "vs");
+  return LoadVsDataset(tmp / "vs");
+}
+
+// The on-policy labeller against the label function: each episode's folder holds the states the
+// controller visited (the loop re-run gives the same poses), the desired renders as its Low set,
+// and every pair's label is the exact velocity from that state to the desired pose.
+TEST(OnPolicy, WritesTheVisitedStatesWithTheirExactLabels) {
+  test::TempDir tmp;
+  const VsDataset base = SmallDataset(tmp);
+  SimConfig sim;
+  sim.photo = PhotometricOptions();  // the capture's variation on
+  OnPolicyOptions o;
+  o.episodes = 3;
+  o.max_iterations = 40;
+  o.keep_every = 4;
+  o.desired_views = 2;
+  // A controller that creeps at half of PBVS: the loop visits states across the way in.
+  const VsController half = [](const cv::Mat&, const cv::Mat&, const Eigen::Isometry3d& dHc) {
+    return Twist(0.5 * VelocityLabel(dHc));
+  };
+  const nlohmann::json s = CollectOnPolicy(base, o, sim, half, tmp / "op1");
+  EXPECT_FALSE(fs::exists(tmp / "op1.partial"));
+  EXPECT_EQ(s["episodes"].get<int>(), 3);
+  const VsDataset ds = LoadVsDataset(tmp / "op1");
+  ASSERT_EQ(ds.scenes.size(), 3u);
+  EXPECT_EQ(ds.scenes[0].name, "op1_e0000");
+  int64_t pairs = 0;
+  for (const VsScene& sc : ds.scenes) {
+    const int visited = sc.Count(PoseSet::kHigh);
+    ASSERT_EQ(sc.Count(PoseSet::kLow), 2);
+    ASSERT_EQ(visited, 10);  // 40 iterations, every 4th
+    pairs += PairCount(visited, 0, 2);
+    // The scene is the base scene it ran on (turn, width and texture carried over).
+    const VsScene& from = base.scenes[(&sc - &ds.scenes[0]) % base.scenes.size()];
+    EXPECT_EQ(sc.manifest.turn_deg, from.manifest.turn_deg);
+    EXPECT_EQ(sc.manifest.width_m, from.manifest.width_m);
+    const Pose6 desired = sc.views[0].pose;
+    EXPECT_EQ(sc.views[1].pose, desired);
+    // The visited poses follow the loop: each step is the previous one moved by half the label.
+    const Eigen::Isometry3d cdMo = PoseToMatrix(desired).inverse();
+    double last_gap = 1e9;
+    for (int i = 2; i < static_cast<int>(sc.views.size()); ++i) {
+      const double gap = (cdMo * PoseToMatrix(sc.views[i].pose)).translation().norm();
+      EXPECT_LT(gap, last_gap) << sc.name << " view " << i;  // approaching the goal
+      last_gap = gap;
+    }
+    // The frame written is the scene from that pose (up to the capture's variation).
+    const PlanarScene scene = ManifestScene(sc);
+    cv::Mat diff;
+    cv::absdiff(cv::imread(sc.ImagePath(5)), RenderGeometry(scene, sc.manifest.camera, sc.views[5].pose), diff);
+    EXPECT_LT(cv::countNonZero(cv::Mat(diff > 90).reshape(1)), 0.02 * diff.total() * 3);
+  }
+  EXPECT_EQ(s["pairs"].get<int64_t>(), pairs);
+  // Pairs: desired is a Low view, current a visited one; the label is the velocity to the goal.
+  const std::vector<VsPair> built = BuildPairs(ds, 0);
+  ASSERT_EQ(static_cast<int64_t>(built.size()), pairs);
+  int checked = 0;
+  for (const VsPair& p : built) {
+    const VsScene& sc = ds.scenes[p.scene];
+    if (sc.views[p.desired].set != PoseSet::kLow || sc.views[p.current].set != PoseSet::kHigh) continue;
+    const Twist want = VelocityLabel(RelativePose(PoseToMatrix(sc.views[p.desired].pose),
+                                                  PoseToMatrix(sc.views[p.current].pose)));
+    const auto got = PairLabel(ds, p);
+    for (int a = 0; a < 6; ++a) EXPECT_NEAR(got[a], want[a], 1e-12);
+    EXPECT_GT(want.norm(), 1e-4);  // a state away from the goal, not the goal again
+    ++checked;
+  }
+  EXPECT_EQ(checked, 3 * 10 * 2);
+  // Deterministic: a second collection writes the same poses.
+  CollectOnPolicy(base, o, sim, half, tmp / "op2");
+  const VsDataset again = LoadVsDataset(tmp / "op2");
+  for (size_t k = 0; k < ds.scenes.size(); ++k)
+    for (size_t i = 0; i < ds.scenes[k].views.size(); ++i)
+      EXPECT_EQ(ds.scenes[k].views[i].pose, again.scenes[k].views[i].pose);
+}
+
+TEST(OnPolicy, RefusesBadInputAndLeavesNothing) {
+  test::TempDir tmp;
+  const VsDataset base = SmallDataset(tmp);
+  OnPolicyOptions o;
+  o.episodes = 1;
+  o.max_iterations = 5;
+  const VsController failing = [](const cv::Mat&, const cv::Mat&, const Eigen::Isometry3d&) -> Twist {
+    throw Error("the network gave NaN");
+  };
+  EXPECT_THROW(CollectOnPolicy(base, o, SimConfig(), failing, tmp / "out"), Error);
+  EXPECT_FALSE(fs::exists(tmp / "out"));
+  EXPECT_FALSE(fs::exists(tmp / "out.partial"));
+  fs::create_directories(tmp / "full");
+  tmp.Write("full/x.txt", "keep");
+  EXPECT_THROW(CollectOnPolicy(base, o, SimConfig(), failing, tmp / "full"), Error);
+  EXPECT_TRUE(fs::exists(tmp / "full/x.txt"));
+  o.keep_every = 0;
+  EXPECT_EQ(o.Validate().rfind("onpolicy.keep_every", 0), 0u);
+  tmp.Write("bad.yaml", "onpolicy:\n  start_sd: \"1 2 3\"\n");
+  try {
+    ReadOnPolicyOptions(Config::Load(tmp / "bad.yaml"));
+    ADD_FAILURE();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.yaml:2: onpolicy.start_sd"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace graspvs
