@@ -2,6 +2,7 @@
 # reference pose, over an unseen object.
 #   build/graspvs servo --config configs/servo_dynamic.yaml --vs-checkpoint runs/vs_quick --out runs/servo/dynamic
 servo:
+  antisymmetric: true       # the recipe's model runs both ways round (docs/sim.md); PBVS ignores it
   lambda_linear: 2           # the gains of every experiment here: a learned model's slowest
   lambda_angular: 2          # direction (docs/sim.md) needs them; PBVS only gets there sooner
   scene: single:datasets/cornell-sample/pcd0150r.png

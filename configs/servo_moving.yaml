@@ -2,6 +2,7 @@
 # along y at 2 cm/s until t = 4 s, then stopped. The desired pose moves with it.
 #   build/graspvs servo --config configs/servo_moving.yaml --vs-checkpoint runs/vs_quick --out runs/servo/moving
 servo:
+  antisymmetric: true       # the recipe's model runs both ways round (docs/sim.md); PBVS ignores it
   lambda_linear: 2           # the gains of every experiment here: a learned model's slowest
   lambda_angular: 2          # direction (docs/sim.md) needs them; PBVS only gets there sooner
   scene: single:datasets/cornell-sample/pcd0150r.png

@@ -3,6 +3,7 @@
 #   build/graspvs servo --config configs/servo_table8.yaml --vs-checkpoint runs/vs_quick --out runs/servo/table8
 #   build/graspvs servo --config configs/servo_table8.yaml --controller pbvs --out runs/servo/table8_pbvs
 servo:
+  antisymmetric: true       # the recipe's model runs both ways round (docs/sim.md); PBVS ignores it
   lambda_linear: 2           # the gains of every experiment here: a learned model's slowest
   lambda_angular: 2          # direction (docs/sim.md) needs them; PBVS only gets there sooner
   scene: single:datasets/cornell-sample/pcd0150r.png

@@ -85,3 +85,8 @@ train:
   loss_floor: 0.3
 eval:
   val_max_pairs: 1000
+# The on-policy rounds (scripts/vs_servo.sh) drive the loop as the experiment configs do.
+servo:
+  antisymmetric: true
+  lambda_linear: 2
+  lambda_angular: 2

@@ -38,19 +38,18 @@ void TempDir::Copy(const std::string& from, const std::string& name) const {
   fs::copy_file(from, *this / name, fs::copy_options::overwrite_existing);
 }
 
-namespace {
 std::string Slurp(const std::string& path) {
   std::ifstream in(path);
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
 }
-}  // namespace
 
-RunResult RunGraspvs(const std::string& args) {
+RunResult RunGraspvs(const std::string& args) { return RunCommand(std::string(GRASPVS_BINARY) + " " + args); }
+
+RunResult RunCommand(const std::string& command) {
   TempDir tmp;
-  const std::string cmd = std::string(GRASPVS_BINARY) + " " + args + " >" + (tmp / "out") +
-                          " 2>" + (tmp / "err") + " </dev/null";
+  const std::string cmd = command + " >" + (tmp / "out") + " 2>" + (tmp / "err") + " </dev/null";
   const int status = std::system(cmd.c_str());
   RunResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

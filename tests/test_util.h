@@ -28,5 +28,9 @@ struct RunResult {
 };
 // Runs build/graspvs with the arguments (a shell string) and captures stdout and stderr.
 RunResult RunGraspvs(const std::string& args);
+// A whole file as a string ("" when it cannot be read).
+std::string Slurp(const std::string& path);
+// Runs a shell command line the same way.
+RunResult RunCommand(const std::string& command);
 
 }  // namespace graspvs::test

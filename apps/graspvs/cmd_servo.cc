@@ -40,6 +40,8 @@ void RegisterServo(CLI::App& root) {
     const Config cfg = Config::Load(config, all);
     const SimConfig s = ReadSimConfig(cfg);
     PlanarScene table = MakePlanarScene(s.scene_path, s.scene_kind, s.table.width_m, s.desired, s.table.background);
+    if (const std::string why = ServoPosesError(table, s.camera, s.desired, s.start, s.servo); !why.empty())
+      throw OptionError(s.scene_path + ": " + why);
 
     std::unique_ptr<VsPredictor> vs;
     const VsController control = MakeController(s, vs_checkpoint, &vs);

@@ -20,6 +20,49 @@ using test::TempDir;
 
 using test::BoostJaccard;
 
+// scripts/vs_servo.sh on a tiny config: dataset, round 0, one on-policy round; the folder is then a
+// checkpoint the loop takes, and a second run skips every finished step.
+TEST(Cli, VsServoRecipeRunsResumesAndIsACheckpoint) {
+  TempDir tmp;
+  tmp.Write("tiny.yaml",
+            "data: {split: pairs, train_fraction: 0.8, val_fraction: 0.1, test_fraction: 0.1}\n"
+            "scenes:\n  textures: [single:" + test::SampleDir() + "/pcd0153r.png, single:" + test::SampleDir() +
+                "/pcd0155r.png]\n"
+            "  copies: 2\n  vary_height_min: 0.35\n  vary_height_max: 0.6\n  vary_turn_deg: 180\n"
+            "poses: {high: 12, mid: 12, low: 12}\n"
+            "model: {name: vs1, width: 160, height: 128}\n"
+            "optim: {name: adam}\ntrain: {epochs: 1, batch_size: 16, loss: relative}\n"
+            "onpolicy: {episodes: 3, max_iterations: 20, keep_every: 2}\n"
+            "servo: {antisymmetric: true}\n");
+  const std::string script = "ROUNDS=1 THREADS=1 GRASPVS=" + std::string(GRASPVS_BINARY) + " " +
+                             GRASPVS_SOURCE_DIR + "/scripts/vs_servo.sh " + (tmp / "run") + " " + (tmp / "tiny.yaml");
+  const auto r = test::RunCommand(script);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto rounds = nlohmann::json::parse(test::Slurp(tmp / "run/rounds.json"));
+  ASSERT_EQ(rounds.size(), 2u);
+  EXPECT_EQ(rounds[0]["onpolicy"]["episodes"], 3);
+  EXPECT_TRUE(rounds[1]["test_mse"].is_number());
+  EXPECT_TRUE(std::filesystem::exists(tmp / "run/checkpoints/best.pt"));
+  // Round 1 trained on the dataset and the on-policy episodes (links, one per scene).
+  int scenes = 0;
+  for (const auto& e : std::filesystem::directory_iterator(tmp / "run/data1")) scenes += e.is_directory();
+  EXPECT_EQ(scenes, 4 + 3);
+  const auto servo = RunGraspvs("-q servo --config " + std::string(GRASPVS_SOURCE_DIR) +
+                                "/configs/servo_table8.yaml --set servo.scene=single:" + test::SampleDir() +
+                                "/pcd0150r.png --set servo.max_iterations=5 --vs-checkpoint " + (tmp / "run") +
+                                " --out " + (tmp / "servo") + " --json");
+  ASSERT_EQ(servo.exit_code, 0) << servo.err;
+  EXPECT_EQ(nlohmann::json::parse(servo.out)["iterations"].get<int>() > 0, true);
+  const auto mtime = std::filesystem::last_write_time(tmp / "run/round0/checkpoints/best.pt");
+  const auto again = test::RunCommand(script);
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_EQ(std::filesystem::last_write_time(tmp / "run/round0/checkpoints/best.pt"), mtime);  // nothing retrained
+  const auto bad = test::RunCommand(GRASPVS_SOURCE_DIR + std::string("/scripts/vs_servo.sh ") + (tmp / "r2") + " " +
+                                    (tmp / "missing.yaml"));
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.err.find("missing.yaml not found"), std::string::npos) << bad.err;
+}
+
 TEST(Cli, InfoJson) {
   const auto r = RunGraspvs("info --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;

@@ -250,5 +250,24 @@ TEST(GraspBench, PerfectAndWrongDetectors) {
   EXPECT_EQ(r["failures"]["vs"], 0);
 }
 
+// Poses a loop cannot start from are one error naming the key, before anything runs.
+TEST(Servo, PosesThatCannotServoAreNamed) {
+  SimConfig sim;
+  EXPECT_EQ(sim.Validate(), "");
+  sim.desired[2] = -0.1;  // below the table
+  EXPECT_EQ(sim.Validate().rfind("servo.desired must look down at the table", 0), 0u) << sim.Validate();
+  sim = SimConfig();
+  sim.start = {0.288, 0.344, 0.532, 0, 0, 0};  // looking up
+  EXPECT_EQ(sim.Validate().rfind("servo.start must look down at the table", 0), 0u) << sim.Validate();
+  const PlanarScene scene = Scene();
+  const CameraIntrinsics k;
+  ServoOptions servo;
+  EXPECT_EQ(ServoPosesError(scene, k, kDesired, kDesired, servo), "");
+  Pose6 away = kDesired;
+  away[0] += 2;  // two metres aside: the object out of view
+  EXPECT_EQ(ServoPosesError(scene, k, kDesired, away, servo).rfind("servo.start shows 0 %", 0), 0u);
+  EXPECT_EQ(ServoPosesError(scene, k, away, kDesired, servo).rfind("servo.desired shows 0 %", 0), 0u);
+}
+
 }  // namespace
 }  // namespace graspvs

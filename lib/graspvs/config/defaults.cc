@@ -156,7 +156,7 @@ onpolicy:                   # on-policy VS data (graspvs vs-dataset onpolicy; DA
   max_iterations: 300       # per episode (10 s at 30 Hz); servo.* stops it sooner
   keep_every: 3             # keep every k-th visited view
   desired_views: 4          # renders of the desired pose: the episode's Low set
-  desired_sd: "0.004 0.004 0.003 0.3 0.3 0.3"  # desired ~ N(the scene's reference, sd): m, deg
+  desired_sd: "0.02 0.02 0.02 1.5 1.5 1.5"  # desired ~ N(the scene's reference, sd): m, deg
   start_sd: "0.06 0.06 0.04 3 3 3"  # start ~ N(desired, sd): m, deg
   min_visible: 0.6          # a visited view is kept when it shows this much of the object box
 predict:                    # grasp CNN on a whole image (predict, eval's image scores, cv, grasp-bench)

@@ -88,8 +88,14 @@ nlohmann::json CollectOnPolicy(const VsDataset& base, const OnPolicyOptions& o, 
       const PlanarScene scene = ManifestScene(sc);
       const CameraIntrinsics& camera = sc.manifest.camera;
       Rng rng(Rng::Derive(sim.seed ^ 0x0DA66E4, e));
-      Pose6 desired = sc.manifest.reference, start;
-      for (int a = 0; a < 6; ++a) desired[a] += o.desired_sd[a] * rng.Normal();
+      Pose6 desired, start;
+      for (int tries = 0;; ++tries) {  // a desired view that shows the object
+        if (tries == 1000)
+          throw OptionError(sc.dir + ": 1000 desired poses in a row miss the object; lower onpolicy.desired_sd");
+        desired = sc.manifest.reference;
+        for (int a = 0; a < 6; ++a) desired[a] += o.desired_sd[a] * rng.Normal();
+        if (VisibleObjectFraction(scene, camera, desired) >= o.min_visible) break;
+      }
       for (int tries = 0;; ++tries) {  // a start that shows the object, as the experiments'
         if (tries == 1000)
           throw OptionError(sc.dir + ": 1000 start poses in a row miss the object; lower onpolicy.start_sd");
@@ -133,7 +139,8 @@ nlohmann::json CollectOnPolicy(const VsDataset& base, const OnPolicyOptions& o, 
       }
       VsSceneManifest m = sc.manifest;
       m.texture = "texture.png";
-      m.reference = desired;
+      // m.reference stays the base scene's: it places the photo on the table (PlaceTexture); the
+      // episode's desired pose is its Low views' pose in Labels.txt.
       m.seed = sim.seed;
       m.low = {0, o.desired_views - 1};
       m.high = {o.desired_views, static_cast<int>(views.size()) - 1};

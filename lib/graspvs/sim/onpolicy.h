@@ -22,7 +22,7 @@ struct OnPolicyOptions {
   int max_iterations = 300;     // per episode: 10 s at 30 Hz
   int keep_every = 3;           // keep every k-th visited view (neighbours are near copies)
   int desired_views = 4;        // renders of the desired pose (the Low set; among them the label is 0)
-  Pose6 desired_sd{0.004, 0.004, 0.003, 0.3, 0.3, 0.3};  // desired = the scene's reference + N(0, sd)
+  Pose6 desired_sd{0.02, 0.02, 0.02, 1.5, 1.5, 1.5};  // desired = the scene's reference + N(0, sd)
   Pose6 start_sd{0.06, 0.06, 0.04, 3, 3, 3};  // start = desired + N(0, sd) per axis, m and deg
   double min_visible = 0.6;     // a visited view is kept when it shows this much of the object
   std::string Validate() const;  // "" or "onpolicy.<key> ..."

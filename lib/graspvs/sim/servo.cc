@@ -67,6 +67,21 @@ double ImageErrorPx(const PlanarScene& scene, const CameraIntrinsics& camera, co
   return sum / 5;
 }
 
+std::string ServoPosesError(const PlanarScene& scene, const CameraIntrinsics& camera, const Pose6& desired,
+                            const Pose6& start, const ServoOptions& servo) {
+  char buf[160];
+  if (const double f = VisibleObjectFraction(scene, camera, desired); f < 0.5) {
+    std::snprintf(buf, sizeof buf, "servo.desired shows %.0f %% of the object box: a desired view must show at least half of it", 100 * f);
+    return buf;
+  }
+  if (const double f = VisibleObjectFraction(scene, camera, start); f < servo.lost_fraction) {
+    std::snprintf(buf, sizeof buf, "servo.start shows %.0f %% of the object box, below servo.lost_fraction (%.0f %%): "
+                  "the target is lost before the loop starts", 100 * f, 100 * servo.lost_fraction);
+    return buf;
+  }
+  return "";
+}
+
 ServoResult RunServo(const PlanarScene& scene0, const CameraIntrinsics& camera, const Pose6& desired0,
                      const Pose6& start, const VsController& controller, const RobotOptions& robot,
                      const ServoOptions& servo, const PhotometricOptions& photo, uint64_t seed,

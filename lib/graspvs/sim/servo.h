@@ -95,6 +95,13 @@ ServoResult RunServo(const PlanarScene& scene, const CameraIntrinsics& camera, c
                      const ServoOptions& servo, const PhotometricOptions& photo, uint64_t seed,
                      const TargetMotion& motion = nullptr, const FrameMonitor& monitor = nullptr);
 
+// "" or why a loop from `start` to `desired` over `scene` cannot be run (naming servo.desired or
+// servo.start): the desired view must show at least half of the object box (Table 8's shows
+// 80 %), the start view more of it than
+// servo.lost_fraction.
+std::string ServoPosesError(const PlanarScene& scene, const CameraIntrinsics& camera, const Pose6& desired,
+                            const Pose6& start, const ServoOptions& servo);
+
 // The error in the image: the mean distance (px) between where the object box's four corners
 // and centre appear from `pose` and from `desired`. For a plane, a sideways translation and a
 // rotation about the orthogonal axis move the view alike (they differ only in the perspective

@@ -31,6 +31,11 @@ std::string SimConfig::Validate() const {
   }
   for (const std::string& why : {photo.Validate(), camera.Validate(), table.Validate()})
     if (!why.empty()) return why;
+  for (const auto& [key, pose] : {std::pair{"servo.desired", &desired}, {"servo.start", &start}}) {
+    const Eigen::Isometry3d H = PoseToMatrix(*pose);
+    if (!(H.translation().z() > 0) || !(H.linear().col(2).z() < -1e-3))
+      return std::string(key) + " must look down at the table: above it (z > 0) with the optical axis towards it";
+  }
   return "";
 }
 
