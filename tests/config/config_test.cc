@@ -134,7 +134,12 @@ TEST(Config, ShippedConfigsValidate) {
   EXPECT_GE(n, 14);
   const VsTrainConfig servo = ReadVsTrainConfig(Config::Load(std::string(GRASPVS_SOURCE_DIR) + "/configs/vs_servo.yaml"));
   EXPECT_EQ(servo.loss, "relative");
-  EXPECT_EQ(servo.train.epochs, 10);
+  EXPECT_EQ(servo.train.epochs, 8);  // round 0 of scripts/vs_servo.sh
+  const VsMakeOptions scenes = ReadVsMakeOptions(Config::Load(std::string(GRASPVS_SOURCE_DIR) + "/configs/vs_servo.yaml"));
+  EXPECT_EQ(scenes.NumScenes(), 192);
+  EXPECT_EQ(scenes.vary.height_min, 0.35);  // the range of desired heights...
+  EXPECT_EQ(scenes.vary.width_min, 0.4);    // ...and of texture widths
+  EXPECT_EQ(scenes.vary.width_max, 1.2);
 }
 
 }  // namespace

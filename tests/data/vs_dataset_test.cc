@@ -185,6 +185,18 @@ TEST(VsDataset, ManifestErrorsAreParseErrors) {
     tmp.Write("m.yaml", bad);
     EXPECT_THROW(ReadSceneManifest(tmp / "m.yaml"), ParseError) << bad;
   }
+  // A key given twice was the first one's silently (yaml-cpp keeps it): now an error at the second.
+  for (const auto& [bad, line] : {std::pair{good + "width_m: 2\n", 8}, {with("fx: 460, fy", "fx: 460, fx: 1, fy"), 6},
+                                  {good + "sets: {high: [0, 3], high: [4, 5], low: [6, 7]}\n", 8}}) {
+    tmp.Write("m.yaml", bad);
+    try {
+      ReadSceneManifest(tmp / "m.yaml");
+      ADD_FAILURE() << bad;
+    } catch (const ParseError& e) {
+      EXPECT_NE(std::string(e.what()).find("m.yaml:" + std::to_string(line) + ": '"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("is given twice"), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(VsDataset, ReaderErrors) {

@@ -1,6 +1,7 @@
 #include "graspvs/config/config.h"
 
 #include "graspvs/common/files.h"
+#include "graspvs/common/yaml_keys.h"
 
 #include "graspvs/models/options.h"
 
@@ -91,13 +92,12 @@ void Config::MergeUser(const YAML::Node& user, const std::string& origin) {
 
 void Config::Merge(const YAML::Node& from, YAML::Node into, const std::string& prefix,
                    const std::string& file) {
-  std::map<std::string, std::string> seen;  // key -> where, in this map: YAML keys are unique
+  if (DuplicateKey d; FindDuplicateKey(from, &d))
+    throw ConfigError(Place(file, d.again) + ": '" + (prefix.empty() ? d.key : prefix + "." + d.key) +
+                      "' is given twice (also at " + Place(file, d.first) + "): keep one");
   for (const auto& kv : from) {
     const std::string k = kv.first.as<std::string>();
     const std::string full = prefix.empty() ? k : prefix + "." + k;
-    if (const auto [it, fresh] = seen.emplace(k, Place(file, kv.first.Mark())); !fresh)
-      throw ConfigError(Place(file, kv.first.Mark()) + ": '" + full + "' is given twice (also at " + it->second +
-                        "): keep one");
     const YAML::Node& const_into = into;  // const lookup: does not insert the key
     const YAML::Node target = const_into[k];
     const std::string where = Place(file, kv.first.Mark());

@@ -16,6 +16,7 @@
 
 #include "graspvs/common/error.h"
 #include "graspvs/common/rng.h"
+#include "graspvs/common/yaml_keys.h"
 
 namespace fs = std::filesystem;
 
@@ -163,6 +164,10 @@ VsSceneManifest ReadSceneManifest(const std::string& path) {
     throw ParseError(path, e.mark.line + 1, "not valid YAML: " + e.msg);
   }
   if (!root.IsMap()) throw ParseError(path, 0, "a scene manifest is a map of keys");
+  for (const YAML::Node& map : {root, root["camera"], root["sets"]})
+    if (DuplicateKey d; FindDuplicateKey(map, &d))
+      throw ParseError(path, d.again.line + 1, "'" + d.key + "' is given twice (also on line " +
+                                                  std::to_string(d.first.line + 1) + "): keep one");
   VsSceneManifest m;
   m.texture = Need<std::string>(root, path, "texture");
   try {
