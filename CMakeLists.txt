@@ -32,6 +32,10 @@ find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)  # CRC-32 of checkpoint weights
 if(NOT GRASPVS_FUZZ)
   find_package(Torch REQUIRED)
+  # graspvs serve's HTTP server: Debian's libcpp-httplib-dev (a compiled library: its flags,
+  # which select the TLS and compression parts it was built with, come from pkg-config).
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 endif()
 
 # oneDNN for the fast inference paths (lib/graspvs/serve/onednn.h): libdnnl-dev's headers and

@@ -12,6 +12,7 @@ add_executable(graspvs
   graspvs/cmd_servo.cc
   graspvs/cmd_grasp_bench.cc
   graspvs/cmd_cv.cc
+  graspvs/cmd_serve.cc
   graspvs/controller.cc
 )
 target_link_libraries(graspvs PRIVATE graspvs_torch graspvs_core CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)

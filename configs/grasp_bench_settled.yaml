@@ -4,8 +4,9 @@
 # models trained here (0.1-0.2 near the goal, docs/sim.md), so under it every learned attempt
 # runs out of iterations. The pose gate before the grasp is unchanged (10 mm, 3 deg).
 #   build/graspvs grasp-bench --config configs/grasp_bench_settled.yaml --vs-checkpoint runs/vs_servo \
-#       --set servo.antisymmetric=true --grasp-checkpoint runs/quick/ow --out runs/grasp_bench/settled
+#       --grasp-checkpoint runs/grasp_sample --out runs/grasp_bench/settled
 servo:
+  antisymmetric: true       # the recipe's model runs both ways round (docs/sim.md); PBVS ignores it
   lambda_linear: 2
   lambda_angular: 2
   desired: "0.288 0.344 0.532 175.8 -5.5 90.0"

@@ -2,9 +2,10 @@
 # The paper's 70-attempt dynamic-grasping benchmark (configs/grasp_bench.yaml) for PBVS and each
 # given VS run, with one grasp CNN: successes, grasp and VS failures, final errors, time.
 #   scripts/grasp_bench_table.sh [--config FILE] GRASP_RUN [VS_RUN ...]
-#   (e.g. runs/quick/ow runs/vs_servo:anti; FILE defaults to configs/grasp_bench.yaml, and the
+#   (e.g. runs/grasp_sample runs/vs_servo; FILE defaults to configs/grasp_bench.yaml, and the
 #   runs go to runs/<FILE's name>/<controller>)
-# A VS_RUN written RUN:anti runs with servo.antisymmetric (docs/sim.md), named <run>-anti.
+# The configs run a VS model antisymmetric (docs/sim.md); a VS_RUN written RUN:plain runs it
+# one way round (servo.antisymmetric=false), named <run>-plain.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bin=build/graspvs
@@ -19,10 +20,10 @@ names=(pbvs)
 $bin -q --threads 2 grasp-bench --config "$config" --controller pbvs --grasp-checkpoint "$grasp" \
   --out "$out/pbvs" --json > "$out/pbvs.json"
 for spec in "$@"; do
-  run=${spec%:anti}
+  run=${spec%:plain}
   name=$(basename "$run")
   extra=()
-  if [ "$spec" != "$run" ]; then name=$name-anti; extra=(--set servo.antisymmetric=true); fi
+  if [ "$spec" != "$run" ]; then name=$name-plain; extra=(--set servo.antisymmetric=false); fi
   names+=("$name")
   $bin -q --threads 2 grasp-bench --config "$config" --vs-checkpoint "$run" "${extra[@]}" \
     --grasp-checkpoint "$grasp" --out "$out/$name" --json > "$out/$name.json"

@@ -2,7 +2,8 @@
 # The paper's closed-loop experiments for PBVS and each given VS run: Table 8's set-up, the
 # dynamic-grasp start and the moving target; final errors, iterations, loop rate.
 #   scripts/servo_table.sh [RUN ...]     (default: runs/vs_quick)
-# A RUN written RUN:anti runs that model with servo.antisymmetric (docs/sim.md), named <run>-anti.
+# The configs run a VS model antisymmetric (docs/sim.md); a RUN written RUN:plain runs it one
+# way round (servo.antisymmetric=false), named <run>-plain.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bin=build/graspvs
@@ -13,17 +14,17 @@ for exp in table8 dynamic moving; do
   $bin -q --threads 2 servo --config configs/servo_$exp.yaml --controller pbvs --out runs/servo/$exp-pbvs --json \
     > runs/servo/$exp-pbvs.json
   for spec in "${runs[@]}"; do
-    run=${spec%:anti}
+    run=${spec%:plain}
     name=$(basename "$run")
     extra=()
-    if [ "$spec" != "$run" ]; then name=$name-anti; extra=(--set servo.antisymmetric=true); fi
+    if [ "$spec" != "$run" ]; then name=$name-plain; extra=(--set servo.antisymmetric=false); fi
     $bin -q --threads 2 servo --config configs/servo_$exp.yaml --vs-checkpoint "$run" "${extra[@]}" \
       --out runs/servo/$exp-$name --json > runs/servo/$exp-$name.json
   done
 done
 /usr/bin/python3 - "${runs[@]}" <<'PY'
 import json, os, sys
-names = ["pbvs"] + [os.path.basename(r[:-5]) + "-anti" if r.endswith(":anti") else os.path.basename(r) for r in sys.argv[1:]]
+names = ["pbvs"] + [os.path.basename(r[:-6]) + "-plain" if r.endswith(":plain") else os.path.basename(r) for r in sys.argv[1:]]
 print(f"{'experiment':9} {'controller':14} {'stop':15} {'iter':>5} {'x mm':>8} {'y mm':>8} {'z mm':>8} {'a deg':>7} {'b deg':>7} {'g deg':>7} {'px':>7} {'Hz':>6}")
 for exp in ["table8", "dynamic", "moving"]:
     for n in names:

@@ -19,6 +19,7 @@ add_executable(graspvs_core_tests
   sim/servo_test.cc
   sim/onpolicy_test.cc
   apps/cli_test.cc
+  apps/serve_test.cc
   config/config_test.cc
   config/defaults_test.cc
   data/grasp_codec_test.cc
@@ -29,7 +30,7 @@ add_executable(graspvs_core_tests
   serve/window_test.cc
 )
 target_include_directories(graspvs_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(graspvs_core_tests PRIVATE graspvs_core GTest::gtest_main Boost::headers)
+target_link_libraries(graspvs_core_tests PRIVATE graspvs_core GTest::gtest_main Boost::headers PkgConfig::HTTPLIB)
 target_compile_definitions(graspvs_core_tests PRIVATE
   GRASPVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   GRASPVS_SAMPLE_DIR="${PROJECT_SOURCE_DIR}/datasets/cornell-sample"

@@ -39,14 +39,7 @@ void RegisterPredict(CLI::App& root) {
       WriteImage(out, o);
     }
     const double deg = r.theta * 180.0 / M_PI;
-    if (json) {
-      nlohmann::json corners = nlohmann::json::array();
-      for (const auto& q : c) corners.push_back({q.x, q.y});
-      PrintJson({{"rect", {{"x", r.x}, {"y", r.y}, {"w", r.w}, {"h", r.h}, {"theta_deg", deg},
-                           {"corners", corners}}},
-                 {"ms", ms}});
-      return;
-    }
+    if (json) return PrintJson({{"rect", GraspRectJson(r)}, {"ms", ms}});
     std::printf("grasp at (%.1f, %.1f), opening %.1f px, plate %.1f px, %.1f deg  [%.2f ms]\n", r.x,
                 r.y, r.w, r.h, deg, ms);
   });

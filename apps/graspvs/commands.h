@@ -19,6 +19,7 @@ void RegisterVsDataset(CLI::App& root);
 void RegisterServo(CLI::App& root);
 void RegisterGraspBench(CLI::App& root);
 void RegisterCv(CLI::App& root);
+void RegisterServe(CLI::App& root);
 
 // Prints exactly one JSON object on stdout (the CLI contract) followed by a newline.
 void PrintJson(const nlohmann::json& j);

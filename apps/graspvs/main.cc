@@ -50,6 +50,7 @@ int main(int argc, char** argv) {
   graspvs::app::RegisterServo(app);
   graspvs::app::RegisterGraspBench(app);
   graspvs::app::RegisterCv(app);
+  graspvs::app::RegisterServe(app);
 
   try {
     app.parse(argc, argv);

@@ -3,6 +3,7 @@
 #include <atomic>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <iterator>
 #include <opencv2/imgcodecs.hpp>
 
@@ -68,6 +69,13 @@ cv::Mat ReadImage(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (!in.good() && !in.eof()) throw DataError(path + ": cannot read the image");
+  return DecodeImage(bytes, path);
+}
+
+cv::Mat DecodeImage(const std::string& bytes, const std::string& path) {
+  if (bytes.empty()) throw DataError(path + ": empty, not an image");
+  if (bytes.size() > static_cast<size_t>(std::numeric_limits<int>::max()))
+    throw DataError(path + ": over 2 GB, not an image graspvs decodes");
   int w = 0, h = 0;
   if (ImageHeaderSize(bytes, &w, &h) && static_cast<int64_t>(w) * h > MaxImagePixels())
     throw DataError(path + ": " + std::to_string(w) + " x " + std::to_string(h) + " pixels is over the limit of " +

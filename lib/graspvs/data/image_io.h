@@ -20,5 +20,7 @@ bool ImageHeaderSize(const std::string& bytes, int* width, int* height);
 
 // An 8-bit BGR image; DataError naming `path` when it is missing, not an image, or over the limit.
 cv::Mat ReadImage(const std::string& path);
+// The same for encoded bytes in memory (an HTTP body); `path` names them in errors.
+cv::Mat DecodeImage(const std::string& bytes, const std::string& path);
 
 }  // namespace graspvs

@@ -18,6 +18,12 @@
 
 namespace graspvs {
 
+nlohmann::json GraspRectJson(const GraspRect& r) {
+  nlohmann::json corners = nlohmann::json::array();
+  for (const auto& q : ToCorners(r)) corners.push_back({q.x, q.y});
+  return {{"x", r.x}, {"y", r.y}, {"w", r.w}, {"h", r.h}, {"theta_deg", r.theta * 180.0 / M_PI}, {"corners", corners}};
+}
+
 GraspPredictor::GraspPredictor(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 GraspPredictor::~GraspPredictor() = default;
 GraspPredictor::GraspPredictor(GraspPredictor&&) noexcept = default;
@@ -69,6 +75,7 @@ void GraspPredictor::SetTestTime(const TestTimeAugment& t) {
   if (const std::string why = t.Validate(); !why.empty()) throw OptionError(why);
   impl_->tta = t;
 }
+int64_t GraspPredictor::parameters() const { return CountTrainable(*impl_->model); }
 const std::string& GraspPredictor::checkpoint() const { return impl_->checkpoint; }
 
 std::vector<GraspRect> GraspPredictor::PredictInputs(const float* nhwc, int n,

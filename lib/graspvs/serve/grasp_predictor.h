@@ -4,6 +4,7 @@
 #pragma once
 
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -15,6 +16,10 @@
 #include "graspvs/serve/window.h"
 
 namespace graspvs {
+
+// The rectangle as `graspvs predict --json` prints it (and `graspvs serve` answers):
+// {"x", "y", "w", "h", "theta_deg", "corners": [[x, y] x 4]}.
+nlohmann::json GraspRectJson(const GraspRect& r);
 
 class GraspPredictor {
  public:
@@ -34,6 +39,7 @@ class GraspPredictor {
   const TestTimeAugment& test_time() const;  // predict.*: the views Predict() averages
   void SetTestTime(const TestTimeAugment& t);  // throws OptionError on an invalid one
   const std::string& checkpoint() const;
+  int64_t parameters() const;  // trainable parameters
   // Rectangles in input pixels for n inputs laid out NHWC (normalised by ImageToInput).
   // `raw`, when given, receives the raw outputs (codec().Dims() per input).
   std::vector<GraspRect> PredictInputs(const float* nhwc, int n, std::vector<float>* raw = nullptr);
