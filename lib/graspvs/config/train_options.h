@@ -22,7 +22,7 @@ struct TrainOptions {
   int loader_workers = 1;
   int log_every = 10;
   int64_t checkpoint_every = 0;
-  std::string init;       // start from these weights (a .pt or a run folder of the same model); "": fresh
+  std::string init = "";  // start from these weights (a .pt or a run folder of the same model); "": fresh
   std::string Validate() const;  // "" or "train.<key> ..."
 };
 
