@@ -113,15 +113,11 @@ nlohmann::json MakeVsDataset(const VsMakeOptions& o, const std::string& out_dir,
   for (const PlanarScene& p : photos)
     if (p.kind == SceneKind::kSingle) singles.push_back(&p);
   // Each photo's copies, varied; a variation whose reference view misses the object is redrawn.
-  std::vector<PlanarScene> scenes;
-  std::vector<Pose6> references;
-  std::vector<double> turns;
+  std::vector<VariedScene> scenes;
   for (int s = 0; s < o.NumScenes(); ++s) {
     const int photo = s / o.vary.copies;
     if (!o.vary.Varies()) {
-      scenes.push_back(photos[photo]);
-      references.push_back(o.poses.reference);
-      turns.push_back(0);
+      scenes.push_back({photos[photo], o.poses.reference, 0});
       continue;
     }
     Rng rng(Rng::Derive(o.seed ^ 0x5CE7E5, s));
@@ -134,9 +130,7 @@ nlohmann::json MakeVsDataset(const VsMakeOptions& o, const std::string& out_dir,
                           "reference pose; narrow scenes.vary_height, vary_width or vary_tilt_deg");
       VariedScene v = VaryScene(photos[photo], o.poses.reference, o.table.width_m, o.vary, others, rng);
       if (VisibleObjectFraction(v.scene, o.camera, v.reference) < std::max(o.min_visible, 0.999)) continue;
-      scenes.push_back(std::move(v.scene));
-      references.push_back(v.reference);
-      turns.push_back(v.turn_deg);
+      scenes.push_back(std::move(v));
       break;
     }
   }
@@ -150,8 +144,8 @@ nlohmann::json MakeVsDataset(const VsMakeOptions& o, const std::string& out_dir,
   int64_t views_total = 0, dropped_total = 0, pairs_total = 0;
   try {
     for (int s = 0; s < static_cast<int>(scenes.size()); ++s) {
-      const PlanarScene& scene = scenes[s];
-      const Pose6& reference = references[s];
+      const PlanarScene& scene = scenes[s].scene;
+      const Pose6& reference = scenes[s].reference;
       const VsSceneSpec& spec = o.scenes[s / o.vary.copies];
       const std::string name = SceneName(s, o.NumScenes(), o.vary.copies, spec);
       const fs::path dir = tmp / name;
@@ -168,7 +162,7 @@ nlohmann::json MakeVsDataset(const VsMakeOptions& o, const std::string& out_dir,
       m.object_box = scene.object_box;
       m.camera = o.camera;
       m.reference = reference;
-      m.turn_deg = turns[s];
+      m.turn_deg = scenes[s].turn_deg;
       m.seed = o.seed;
       ViewRange* ranges[3] = {&m.high, &m.mid, &m.low};
       int dropped = 0;

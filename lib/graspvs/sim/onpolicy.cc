@@ -88,21 +88,17 @@ nlohmann::json CollectOnPolicy(const VsDataset& base, const OnPolicyOptions& o, 
       const PlanarScene scene = ManifestScene(sc);
       const CameraIntrinsics& camera = sc.manifest.camera;
       Rng rng(Rng::Derive(sim.seed ^ 0x0DA66E4, e));
-      Pose6 desired, start;
-      for (int tries = 0;; ++tries) {  // a desired view that shows the object
-        if (tries == 1000)
-          throw OptionError(sc.dir + ": 1000 desired poses in a row miss the object; lower onpolicy.desired_sd");
-        desired = sc.manifest.reference;
-        for (int a = 0; a < 6; ++a) desired[a] += o.desired_sd[a] * rng.Normal();
-        if (VisibleObjectFraction(scene, camera, desired) >= o.min_visible) break;
-      }
-      for (int tries = 0;; ++tries) {  // a start that shows the object, as the experiments'
-        if (tries == 1000)
-          throw OptionError(sc.dir + ": 1000 start poses in a row miss the object; lower onpolicy.start_sd");
-        start = desired;
-        for (int a = 0; a < 6; ++a) start[a] += o.start_sd[a] * rng.Normal();
-        if (VisibleObjectFraction(scene, camera, start) >= o.min_visible) break;
-      }
+      // N(around, sd) per axis, drawn again until the view shows the object.
+      auto draw = [&](const Pose6& around, const Pose6& sd, const std::string& what) {
+        for (int tries = 0; tries < 1000; ++tries) {
+          Pose6 p = around;
+          for (int a = 0; a < 6; ++a) p[a] += sd[a] * rng.Normal();
+          if (VisibleObjectFraction(scene, camera, p) >= o.min_visible) return p;
+        }
+        throw OptionError(sc.dir + ": 1000 " + what + " poses in a row miss the object; lower onpolicy." + what + "_sd");
+      };
+      const Pose6 desired = draw(sc.manifest.reference, o.desired_sd, "desired");
+      const Pose6 start = draw(desired, o.start_sd, "start");
       const uint64_t episode_seed = rng.Next();
       const ServoResult r = RunServo(scene, camera, desired, start, controller, sim.robot, servo, sim.photo, episode_seed);
       converged += r.converged;
@@ -132,9 +128,7 @@ nlohmann::json CollectOnPolicy(const VsDataset& base, const OnPolicyOptions& o, 
         v.n = static_cast<int>(views.size());
         v.pose = s.pose;
         v.set = PoseSet::kHigh;
-        // The frame the loop saw: the episode's light, that iteration's noise (RunServo's seeds).
-        WriteView(dir, v.n, RenderView(scene, camera, s.pose, sim.photo, Rng::Derive(episode_seed, 0x11647),
-                                       Rng::Derive(episode_seed, i)));
+        WriteView(dir, v.n, ServoFrame(scene, camera, s.pose, sim.photo, episode_seed, static_cast<int>(i)));  // as the loop saw it
         views.push_back(v);
       }
       VsSceneManifest m = sc.manifest;

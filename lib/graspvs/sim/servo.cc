@@ -82,6 +82,11 @@ std::string ServoPosesError(const PlanarScene& scene, const CameraIntrinsics& ca
   return "";
 }
 
+cv::Mat ServoFrame(const PlanarScene& scene, const CameraIntrinsics& camera, const Pose6& pose,
+                   const PhotometricOptions& photo, uint64_t seed, int iteration) {
+  return RenderView(scene, camera, pose, photo, Rng::Derive(seed, 0x11647), Rng::Derive(seed, iteration));
+}
+
 ServoResult RunServo(const PlanarScene& scene0, const CameraIntrinsics& camera, const Pose6& desired0,
                      const Pose6& start, const VsController& controller, const RobotOptions& robot,
                      const ServoOptions& servo, const PhotometricOptions& photo, uint64_t seed,
@@ -91,7 +96,6 @@ ServoResult RunServo(const PlanarScene& scene0, const CameraIntrinsics& camera, 
   r.desired_image = RenderView(scene0, camera, desired0, photo.WithoutVariation(), 0);
   Eigen::Isometry3d oHc = PoseToMatrix(start);
   Rng rng(Rng::Derive(seed, 0xC0FFEE));
-  const uint64_t lighting_seed = Rng::Derive(seed, 0x11647);
   std::deque<Twist> pipeline(robot.latency_steps, Twist::Zero());  // commands in flight
   std::deque<double> recent;
   PlanarScene scene = scene0;
@@ -114,7 +118,7 @@ ServoResult RunServo(const PlanarScene& scene0, const CameraIntrinsics& camera, 
     s.image_px = ImageErrorPx(scene, camera, s.pose, desired);
     const auto t0 = Clock::now();
     // The episode's light holds; the sensor noise is new each frame.
-    const cv::Mat current = RenderView(scene, camera, s.pose, photo, lighting_seed, Rng::Derive(seed, i));
+    const cv::Mat current = ServoFrame(scene, camera, s.pose, photo, seed, i);
     const auto t1 = Clock::now();
     if (monitor) monitor(current, i);
     const auto t2 = Clock::now();

@@ -102,6 +102,11 @@ ServoResult RunServo(const PlanarScene& scene, const CameraIntrinsics& camera, c
 std::string ServoPosesError(const PlanarScene& scene, const CameraIntrinsics& camera, const Pose6& desired,
                             const Pose6& start, const ServoOptions& servo);
 
+// The frame RunServo renders at `iteration` of the episode seeded `seed`: the episode's light,
+// that iteration's sensor noise.
+cv::Mat ServoFrame(const PlanarScene& scene, const CameraIntrinsics& camera, const Pose6& pose,
+                   const PhotometricOptions& photo, uint64_t seed, int iteration);
+
 // The error in the image: the mean distance (px) between where the object box's four corners
 // and centre appear from `pose` and from `desired`. For a plane, a sideways translation and a
 // rotation about the orthogonal axis move the view alike (they differ only in the perspective
