@@ -75,11 +75,16 @@ TEST(Config, ErrorsNameFileLineAndKey) {
   EXPECT_EQ(ErrorOf("", {"train.epochs=0"}), "--set train.epochs=0: train.epochs must be >= 1");
   EXPECT_EQ(ErrorOf("", {"train"}), "--set train: expected key=value");
   EXPECT_EQ(ErrorOf("", {"train=3"}), "--set train=3: 'train' is a section");
+  EXPECT_EQ(ErrorOf("", {"scenes.textures=[{a: 1}]"}),
+            "--set scenes.textures=[{a: 1}]: 'scenes.textures' items must be single values");
   // A key given twice (YAML's last-wins would hide the first): both lines named.
   const std::string twice = ErrorOf("train:\n  epochs: 3\n  batch_size: 8\n  epochs: 5\n");
   EXPECT_EQ(twice.rfind("c.yaml:4: 'train.epochs' is given twice (also at ", 0), 0u) << twice;
   EXPECT_NE(twice.find("c.yaml:2)"), std::string::npos) << twice;
   EXPECT_EQ(ErrorOf("seed: 1\nseed: 1\n").rfind("c.yaml:2: 'seed' is given twice", 0), 0u);
+  // A list or map as a key is YAML but no key (found by fuzz_config).
+  EXPECT_EQ(ErrorOf("[seed]: 1\n"), "c.yaml:1: a key must be a plain name, not a list or map");
+  EXPECT_EQ(ErrorOf("train:\n  {epochs: 1}: 2\n"), "c.yaml:2: a key must be a plain name, not a list or map");
 }
 
 TEST(Config, DumpRoundTripsThroughFromYaml) {

@@ -96,7 +96,9 @@ void Config::Merge(const YAML::Node& from, YAML::Node into, const std::string& p
     throw ConfigError(Place(file, d.again) + ": '" + (prefix.empty() ? d.key : prefix + "." + d.key) +
                       "' is given twice (also at " + Place(file, d.first) + "): keep one");
   for (const auto& kv : from) {
-    const std::string k = kv.first.as<std::string>();
+    if (!kv.first.IsScalar())  // `[a]: 1` or `{a: b}: 1` parse as YAML but name no key
+      throw ConfigError(Place(file, kv.first.Mark()) + ": a key must be a plain name, not a list or map");
+    const std::string k = kv.first.Scalar();
     const std::string full = prefix.empty() ? k : prefix + "." + k;
     const YAML::Node& const_into = into;  // const lookup: does not insert the key
     const YAML::Node target = const_into[k];
@@ -174,6 +176,9 @@ void Config::Set(const std::string& key, const std::string& value) {
   }
   if (current.IsSequence() != v.IsSequence() || v.IsMap())
     throw ConfigError(where + (current.IsSequence() ? ": expected a list [a, b, ...]" : ": expected a single value"));
+  if (v.IsSequence())
+    for (const auto& item : v)
+      if (!item.IsScalar()) throw ConfigError(where + ": '" + key + "' items must be single values");
   Assign(root_, SplitKey(key), 0, v);
   origin_[key] = where;
 }
