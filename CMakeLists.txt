@@ -22,7 +22,7 @@ endif()
 set(GRASPVS_SANITIZE "" CACHE STRING "Build instrumented: a -fsanitize list such as address,undefined (scripts/sanitize.sh)")
 
 # Every dependency is a Debian 12 package (scripts/setup.sh installs them).
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)

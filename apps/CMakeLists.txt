@@ -13,8 +13,14 @@ add_executable(graspvs
   graspvs/cmd_grasp_bench.cc
   graspvs/cmd_cv.cc
   graspvs/cmd_serve.cc
+  graspvs/cmd_servo_stream.cc
   graspvs/controller.cc
 )
 target_link_libraries(graspvs PRIVATE graspvs_torch graspvs_core CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
 # The binary sits at build/graspvs so that README commands stay short.
 set_target_properties(graspvs PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# The load-test client of scripts/bench/serve.sh (no LibTorch).
+add_executable(serve_load serve_load/main.cc)
+target_link_libraries(serve_load PRIVATE PkgConfig::HTTPLIB nlohmann_json::nlohmann_json Threads::Threads)
+set_target_properties(serve_load PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -27,6 +27,7 @@ add_library(graspvs_core
   graspvs/data/vs_make.cc
   graspvs/data/vs_batches.cc
   graspvs/models/options.cc
+  graspvs/models/checkpoint_meta.cc
   graspvs/data/grasp_codec.cc
   graspvs/config/config.cc
   graspvs/config/defaults.cc
@@ -42,6 +43,7 @@ add_library(graspvs_core
   graspvs/sim/grasp_bench.cc
   graspvs/sim/onpolicy.cc
   graspvs/serve/window.cc
+  graspvs/serve/stream.cc
 )
 target_include_directories(graspvs_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(graspvs_core

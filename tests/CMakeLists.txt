@@ -28,6 +28,8 @@ add_executable(graspvs_core_tests
   data/grasp_batches_test.cc
   eval/stats_test.cc
   serve/window_test.cc
+  models/checkpoint_meta_test.cc
+  serve/stream_test.cc
 )
 target_include_directories(graspvs_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(graspvs_core_tests PRIVATE graspvs_core GTest::gtest_main Boost::headers PkgConfig::HTTPLIB)

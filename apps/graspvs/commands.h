@@ -20,6 +20,7 @@ void RegisterServo(CLI::App& root);
 void RegisterGraspBench(CLI::App& root);
 void RegisterCv(CLI::App& root);
 void RegisterServe(CLI::App& root);
+void RegisterServoStream(CLI::App& root);
 
 // Prints exactly one JSON object on stdout (the CLI contract) followed by a newline.
 void PrintJson(const nlohmann::json& j);

@@ -51,6 +51,7 @@ int main(int argc, char** argv) {
   graspvs::app::RegisterGraspBench(app);
   graspvs::app::RegisterCv(app);
   graspvs::app::RegisterServe(app);
+  graspvs::app::RegisterServoStream(app);
 
   try {
     app.parse(argc, argv);

@@ -5,7 +5,10 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
 #include <random>
+#include <sstream>
 
 #include "graspvs/data/cornell.h"
 #include "graspvs/geometry/rectangle.h"
@@ -329,6 +332,97 @@ TEST(Cli, PredictOutputsAndImageErrors) {
   r = RunGraspvs("-q predict --checkpoint " + (t / "run") + " --image " + (t / "fake.png"));
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.err.find("fake.png: not an image OpenCV can decode"), std::string::npos) << r.err;
+}
+
+// A video of sample photos: predict --video prints one line per frame, each the rectangle
+// predict --image gives on that decoded frame, and writes the overlay video.
+TEST(Cli, PredictVideoIsPredictOnEveryFrame) {
+  TempDir t;
+  ASSERT_EQ(RunGraspvs("--threads 1 -q train --set data.root=" + test::SampleDir() +
+                       " --set crop.out_size=64 --set crop.stride=200 --set train.batch_size=8 --set train.max_steps=1"
+                       " --out " + (t / "run")).exit_code, 0);
+  {
+    cv::VideoWriter w(t / "in.avi", cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 30.0, {640, 480});
+    ASSERT_TRUE(w.isOpened());
+    for (const char* id : {"0100", "0101", "0102", "0100"}) w.write(cv::imread(test::SampleDir() + "/pcd" + id + "r.png"));
+  }
+  const std::string predict = "--threads 1 -q predict --checkpoint " + (t / "run");
+  const auto r = RunGraspvs(predict + " --video " + (t / "in.avi") + " --out " + (t / "o.avi"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("4 frames of " + (t / "in.avi")), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("frames/s end to end"), std::string::npos) << r.err;
+  std::istringstream lines(r.out);
+  std::vector<nlohmann::json> frames;
+  for (std::string line; std::getline(lines, line);) frames.push_back(nlohmann::json::parse(line));
+  ASSERT_EQ(frames.size(), 5u) << r.out;  // four frames, then the summary
+  EXPECT_EQ(frames[4]["summary"]["frames"], 4);
+  EXPECT_GT(frames[4]["summary"]["fps"].get<double>(), 0);
+  EXPECT_NEAR(frames[4]["summary"]["source_fps"].get<double>(), 30, 1e-6);
+  cv::VideoCapture in(t / "in.avi");
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_EQ(frames[k]["frame"], k);
+    cv::Mat f;
+    ASSERT_TRUE(in.read(f));
+    cv::imwrite(t / "f.png", f);  // lossless: the decoded frame itself
+    const auto one = RunGraspvs(predict + " --image " + (t / "f.png") + " --json");
+    ASSERT_EQ(one.exit_code, 0) << one.err;
+    const auto want = nlohmann::json::parse(one.out)["rect"];
+    for (const char* key : {"x", "y", "w", "h", "theta_deg"})
+      EXPECT_NEAR(frames[k]["rect"][key].get<double>(), want[key].get<double>(), 1e-3) << k << " " << key;
+  }
+  cv::VideoCapture overlay(t / "o.avi");
+  int n = 0;
+  for (cv::Mat f; overlay.read(f);) n += f.cols == 640 && f.rows == 480;
+  EXPECT_EQ(n, 4);
+  // One input at a time, and a video that is not there.
+  auto bad = RunGraspvs(predict + " --image x.png --video " + (t / "in.avi"));
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.err.find("give one of --image IMG, --video FILE and --camera N"), std::string::npos) << bad.err;
+  bad = RunGraspvs(predict + " --video " + (t / "none.avi"));
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.err.find("--video " + (t / "none.avi") + ": no such file"), std::string::npos) << bad.err;
+}
+
+// servo-stream: the VS model's velocity per frame against a desired image; the same frame gives
+// the same velocity, another frame another.
+TEST(Cli, ServoStreamGivesTheModelsVelocityPerFrame) {
+  TempDir t;
+  t.Write("tiny.yaml",
+          "data: {split: pairs, train_fraction: 0.8, val_fraction: 0.1, test_fraction: 0.1}\n"
+          "scenes:\n  textures: [single:" + test::SampleDir() + "/pcd0153r.png]\n"
+          "poses: {high: 6, mid: 6, low: 6}\n"
+          "model: {name: vs1, width: 160, height: 128}\n"
+          "train: {epochs: 1, batch_size: 8, max_steps: 1}\n");
+  ASSERT_EQ(RunGraspvs("--threads 1 -q vs-dataset make --config " + (t / "tiny.yaml") + " --out " + (t / "ds")).exit_code, 0);
+  const auto train = RunGraspvs("--threads 1 -q train --config " + (t / "tiny.yaml") + " --set data.root=" + (t / "ds") +
+                                " --out " + (t / "run"));
+  ASSERT_EQ(train.exit_code, 0) << train.err;
+  // An image sequence (lossless): frames 0 and 1 the same photo, frame 2 another.
+  int k = 0;
+  for (const char* id : {"0153", "0153", "0100"})
+    t.Copy(test::SampleDir() + "/pcd" + id + "r.png", "f00" + std::to_string(k++) + ".png");
+  const auto r = RunGraspvs("--threads 1 -q servo-stream --vs-checkpoint " + (t / "run") + " --desired " + test::SampleDir() +
+                            "/pcd0153r.png --video " + (t / "f000.png") + " --out " + (t / "o.mp4"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("3 frames of"), std::string::npos) << r.err;
+  std::istringstream lines(r.out);
+  std::vector<std::vector<double>> v;
+  for (std::string line; std::getline(lines, line);) {
+    const auto j = nlohmann::json::parse(line);
+    if (j.contains("v")) v.push_back(j["v"].get<std::vector<double>>());
+    else EXPECT_EQ(j["summary"]["frames"], 3) << line;
+  }
+  ASSERT_EQ(v.size(), 3u) << r.out;
+  for (const auto& x : v) ASSERT_EQ(x.size(), 6u);
+  double same = 0, other = 0;
+  for (int i = 0; i < 6; ++i) same += std::abs(v[0][i] - v[1][i]), other += std::abs(v[0][i] - v[2][i]);
+  EXPECT_LT(same, 1e-9) << same << " " << other;
+  EXPECT_GT(other, 1e-7) << same << " " << other;
+  EXPECT_TRUE(std::filesystem::exists(t / "o.mp4"));
+  const auto bad = RunGraspvs("-q servo-stream --vs-checkpoint " + (t / "run") + " --desired " + (t / "none.png") +
+                              " --video " + (t / "f000.png"));
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.err.find("none.png"), std::string::npos) << bad.err;
 }
 
 TEST(Cli, ScoreRefusesAbsurdCoordinates) {

@@ -55,7 +55,7 @@ std::vector<nlohmann::json> Lines(const std::string& path) {
   return out;
 }
 
-int64_t SavedStep(const std::string& path) { return OpenCheckpoint(path).meta.at("step"); }
+int64_t SavedStep(const std::string& path) { return OpenCheckpoint(path).meta.step; }
 
 TEST(Hooks, CheckpointsKeepTheBestScoreAndTheLastState) {
   test::TempDir dir;
@@ -66,7 +66,7 @@ TEST(Hooks, CheckpointsKeepTheBestScoreAndTheLastState) {
   t.Train();
   EXPECT_EQ(SavedStep(dir / "checkpoints/last.pt"), 9);
   EXPECT_EQ(SavedStep(dir / "checkpoints/best.pt"), 6);
-  EXPECT_DOUBLE_EQ(OpenCheckpoint(dir / "checkpoints/best.pt").meta.at("best_score").get<double>(), 0.5);
+  EXPECT_DOUBLE_EQ(OpenCheckpoint(dir / "checkpoints/best.pt").meta.best_score, 0.5);
   EXPECT_EQ(CheckpointConfig(dir / "checkpoints/last.pt"), "seed: 0\n");
 }
 
@@ -81,8 +81,8 @@ TEST(Hooks, CheckpointEveryStepsAndAtAnEarlyStop) {
   EXPECT_EQ(SavedStep(dir / "checkpoints/last.pt"), 7);  // written at the stop
   EXPECT_EQ(SavedStep(dir / "checkpoints/best.pt"), 5);  // the only finished epoch
   CheckpointFile f = OpenCheckpoint(dir / "checkpoints/last.pt");
-  EXPECT_EQ(f.meta.at("epoch").get<int>(), 1);
-  EXPECT_EQ(f.meta.at("batch_in_epoch").get<int>(), 2);
+  EXPECT_EQ(f.meta.epoch, 1);
+  EXPECT_EQ(f.meta.batch_in_epoch, 2);
 }
 
 TEST(Hooks, MetricsOneLinePerStepAndEpochAndResumeDropsTheRest) {

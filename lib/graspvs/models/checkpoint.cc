@@ -24,9 +24,7 @@ CheckpointFile OpenCheckpoint(const std::string& path) {
   c10::IValue v;
   if (!f.archive.try_read("meta", v) || !v.isString())
     throw Error(path + ": not a graspvs checkpoint (no meta record)");
-  f.meta = nlohmann::json::parse(v.toStringRef());
-  if (f.meta.value("format", "") != kCheckpointFormat)
-    throw Error(path + ": unknown checkpoint format '" + f.meta.value("format", "") + "'");
+  f.meta = ParseCheckpointMeta(v.toStringRef(), path);
   return f;
 }
 
@@ -58,8 +56,8 @@ void LoadCheckpointWeights(CheckpointFile& f, torch::nn::Module& model) {
   } catch (const c10::Error& e) {
     throw Error(f.path + ": does not fit this model (" + e.what_without_backtrace() + ")");
   }
-  if (f.meta.contains("weights_crc32")) {  // checkpoints written before the checksum have none
-    const uint32_t want = f.meta["weights_crc32"].get<uint32_t>(), got = WeightsCrc32(model);
+  if (f.meta.weights_crc32) {  // checkpoints written before the checksum have none
+    const uint32_t want = *f.meta.weights_crc32, got = WeightsCrc32(model);
     if (want != got)
       throw Error(f.path + ": damaged: its weights do not match their checksum (CRC-32 " + std::to_string(got) +
                   ", saved " + std::to_string(want) + "); use another checkpoint or train again");

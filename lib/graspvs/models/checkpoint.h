@@ -8,20 +8,18 @@
 #include <torch/serialize/input-archive.h>
 
 #include <cstdint>
-#include <nlohmann/json.hpp>
 #include <string>
 
-namespace graspvs {
+#include "graspvs/models/checkpoint_meta.h"
 
-// The "format" field of the metadata record of every checkpoint graspvs writes.
-inline constexpr const char* kCheckpointFormat = "graspvs-checkpoint-1";
+namespace graspvs {
 
 // A checkpoint opened for reading, its metadata checked. Throws Error naming the path on a
 // missing file, a file that is not a LibTorch archive, or one that is not a graspvs checkpoint.
 struct CheckpointFile {
   std::string path;
   torch::serialize::InputArchive archive;
-  nlohmann::json meta;
+  CheckpointMeta meta;
 };
 CheckpointFile OpenCheckpoint(const std::string& path);
 

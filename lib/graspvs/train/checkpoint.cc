@@ -27,17 +27,15 @@ void SaveCheckpoint(const std::string& path, torch::nn::Module& model,
   optimizer.save(optim_archive);
   archive.write("model", model_archive);
   archive.write("optimizer", optim_archive);
-  const nlohmann::json meta = {
-      {"format", kCheckpointFormat},
-      {"step", s.step},
-      {"epoch", s.epoch},
-      {"batch_in_epoch", s.batch_in_epoch},
-      {"best_score", s.best_score},
-      {"lr", optimizer.param_groups().at(0).options().get_lr()},
-      {"val", s.val},
-      {"weights_crc32", WeightsCrc32(model)},
-  };
-  archive.write("meta", c10::IValue(meta.dump()));
+  CheckpointMeta meta;
+  meta.step = s.step;
+  meta.epoch = s.epoch;
+  meta.batch_in_epoch = s.batch_in_epoch;
+  meta.best_score = s.best_score;
+  meta.lr = optimizer.param_groups().at(0).options().get_lr();
+  meta.val = s.val;
+  meta.weights_crc32 = WeightsCrc32(model);
+  archive.write("meta", c10::IValue(CheckpointMetaJson(meta)));
   archive.write("config", c10::IValue(config_yaml));
   {
     std::lock_guard<std::mutex> lock(CpuGenerator().mutex());
@@ -56,15 +54,15 @@ void RestoreCheckpoint(const std::string& path, torch::nn::Module& model,
     f.archive.read("optimizer", optim_archive);
     optimizer.load(optim_archive);
     // LibTorch's own load() does not restore the learning rate: set it from the meta.
-    for (auto& g : optimizer.param_groups()) g.options().set_lr(f.meta.at("lr").get<double>());
+    for (auto& g : optimizer.param_groups()) g.options().set_lr(f.meta.lr);
   } catch (const c10::Error& e) {
     throw Error(path + ": its optimiser state does not fit (" + e.what_without_backtrace() + ")");
   }
-  state.step = f.meta.at("step");
-  state.epoch = f.meta.at("epoch");
-  state.batch_in_epoch = f.meta.at("batch_in_epoch");
-  state.best_score = f.meta.at("best_score");
-  state.val = f.meta.at("val");
+  state.step = f.meta.step;
+  state.epoch = f.meta.epoch;
+  state.batch_in_epoch = f.meta.batch_in_epoch;
+  state.best_score = f.meta.best_score;
+  state.val = f.meta.val;
   torch::Tensor rng;
   f.archive.read("rng", rng, /*is_buffer=*/true);
   std::lock_guard<std::mutex> lock(CpuGenerator().mutex());
