@@ -79,6 +79,7 @@ int main(int argc, char** argv) {
     threads.emplace_back([&, c] {
       httplib::Client cli(host, port);
       cli.set_keep_alive(true);
+      cli.set_tcp_nodelay(true);
       cli.set_read_timeout(30, 0);
       std::mt19937 rng(1234 + c);
       std::uniform_real_distribution<double> u(0, 1);

@@ -85,6 +85,7 @@ TEST(Stream, ANumberedImageStartsAnImageSequence) {
   std::vector<double> levels;
   const StreamReport r = RunStream(o, [&](int64_t, const cv::Mat& f, cv::Mat*) { levels.push_back(cv::mean(f)[0]); });
   EXPECT_EQ(r.frames, 2);
+  EXPECT_EQ(r.source_fps, 0);  // a sequence has no rate of its own
   EXPECT_EQ(levels, (std::vector<double>{160, 180}));  // PNG: exact
 }
 

@@ -160,15 +160,19 @@ struct HttpService::Impl {
     try {
       if (pool && pool->empty())
         throw HttpError{404, "no_model", endpoint + ": no model loaded for it (graspvs serve --vs-checkpoint RUN)"};
-      T* model = nullptr;
-      if (pool && !(model = pool->Acquire(o.timeout_s)))
-        throw HttpError{503, "busy", "every model instance stayed busy for " + std::to_string(o.timeout_s) + " s"};
       struct Back {
         Pool<T>* p;
         T* m;
         ~Back() { if (p && m) p->Release(m); }
-      } back{pool, model};
-      nlohmann::json j = body(model);
+      } back{pool, nullptr};
+      // The body decodes its input first and takes a model instance only for the forward pass,
+      // so decoding (6 ms for a 640x480 PNG) runs in every connection's thread at once.
+      auto take = [&]() -> T* {
+        if (!(back.m = pool->Acquire(o.timeout_s)))
+          throw HttpError{503, "busy", "every model instance stayed busy for " + std::to_string(o.timeout_s) + " s"};
+        return back.m;
+      };
+      nlohmann::json j = body(take);
       j["ms"] = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
       SetJson(res, 200, j);
     } catch (const HttpError& e) {
@@ -217,26 +221,27 @@ HttpService::HttpService(const std::string& grasp_checkpoint, const std::string&
   httplib::Server& s = m.server;
   s.new_task_queue = [n = o.max_concurrent] { return new httplib::ThreadPool(n); };
   s.set_payload_max_length(static_cast<size_t>(o.max_body_bytes));
+  s.set_tcp_nodelay(true);  // small answers go out at once, not after the peer's delayed ACK (~40 ms)
   s.set_read_timeout(std::chrono::duration<double>(o.timeout_s));
   s.set_write_timeout(std::chrono::duration<double>(o.timeout_s));
   s.Post("/v1/grasp", [&m](const httplib::Request& req, httplib::Response& res) {
-    m.Serve("/v1/grasp", &m.grasp, req, res, [&](GraspPredictor* g) {
+    m.Serve("/v1/grasp", &m.grasp, req, res, [&](auto take) {
       const cv::Mat img = m.Image(req.is_multipart_form_data() ? m.Part(req, "image") : req.body, "the image");
-      return nlohmann::json{{"rect", GraspRectJson(g->Predict(img))}};
+      return nlohmann::json{{"rect", GraspRectJson(take()->Predict(img))}};
     });
   });
   s.Post("/v1/servo", [&m](const httplib::Request& req, httplib::Response& res) {
-    m.Serve("/v1/servo", &m.vs, req, res, [&](VsPredictor* v) {
+    m.Serve("/v1/servo", &m.vs, req, res, [&](auto take) {
       const cv::Mat desired = m.Image(m.Part(req, "desired"), "the desired image");
       const cv::Mat current = m.Image(m.Part(req, "current"), "the current image");
-      return nlohmann::json{{"v", v->Predict(desired, current)}, {"units", "m/s, rad/s (current camera frame)"}};
+      return nlohmann::json{{"v", take()->Predict(desired, current)}, {"units", "m/s, rad/s (current camera frame)"}};
     });
   });
   s.Get("/v1/models", [&m](const httplib::Request& req, httplib::Response& res) {
-    m.Serve<GraspPredictor>("/v1/models", nullptr, req, res, [&](GraspPredictor*) { return m.models; });
+    m.Serve<GraspPredictor>("/v1/models", nullptr, req, res, [&](auto) { return m.models; });
   });
   s.Get("/healthz", [&m](const httplib::Request& req, httplib::Response& res) {
-    m.Serve<GraspPredictor>("/healthz", nullptr, req, res, [](GraspPredictor*) { return nlohmann::json{{"status", "ok"}}; });
+    m.Serve<GraspPredictor>("/healthz", nullptr, req, res, [](auto) { return nlohmann::json{{"status", "ok"}}; });
   });
   s.Get("/metrics", [&m](const httplib::Request&, httplib::Response& res) {
     res.set_content(m.metrics.Text(), "text/plain; version=0.0.4");

@@ -3,7 +3,13 @@
 #include <algorithm>
 #include <cctype>
 #include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <exception>
+#include <mutex>
+#include <thread>
 #include <filesystem>
+#include <opencv2/core/utils/logger.hpp>
 #include <opencv2/videoio.hpp>
 #include <vector>
 
@@ -21,6 +27,79 @@ bool IsImageSequence(const std::string& path) {
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".bmp" || ext == ".tif" || ext == ".tiff";
 }
+
+// Decodes frames on its own thread, at most two ahead, so that decoding overlaps the model.
+class FrameReader {
+ public:
+  FrameReader(cv::VideoCapture& cap, std::string source) : cap_(cap), source_(std::move(source)), thread_([this] { Loop(); }) {}
+  ~FrameReader() {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      quit_ = true;
+    }
+    changed_.notify_all();
+    thread_.join();
+  }
+  // The next frame; false at the stream's end. Rethrows the reader's error.
+  bool Next(cv::Mat* frame) {
+    std::unique_lock<std::mutex> lock(mu_);
+    changed_.wait(lock, [&] { return !queue_.empty() || ended_; });
+    if (queue_.empty()) {
+      if (error_) std::rethrow_exception(error_);
+      return false;
+    }
+    *frame = std::move(queue_.front());
+    queue_.pop_front();
+    changed_.notify_all();
+    return true;
+  }
+
+ private:
+  void Loop() {
+    try {
+      for (;;) {
+        {
+          std::unique_lock<std::mutex> lock(mu_);
+          changed_.wait(lock, [&] { return queue_.size() < 2 || quit_; });
+          if (quit_) break;
+        }
+        cv::Mat f;
+        if (!cap_.read(f) || f.empty()) break;
+        std::lock_guard<std::mutex> lock(mu_);
+        queue_.push_back(std::move(f));
+        changed_.notify_all();
+      }
+    } catch (const cv::Exception& e) {
+      std::lock_guard<std::mutex> lock(mu_);
+      error_ = std::make_exception_ptr(Error(source_ + ": cannot decode a frame: " + e.what()));
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mu_);
+      error_ = std::current_exception();
+    }
+    std::lock_guard<std::mutex> lock(mu_);
+    ended_ = true;
+    changed_.notify_all();
+  }
+
+  cv::VideoCapture& cap_;
+  const std::string source_;
+  std::mutex mu_;
+  std::condition_variable changed_;
+  std::deque<cv::Mat> queue_;
+  bool ended_ = false, quit_ = false;
+  std::exception_ptr error_;
+  std::thread thread_;  // last: starts once the rest is built
+};
+
+// OpenCV warns on stderr when an image sequence ends (the next file is missing): not news here.
+class QuietOpenCv {
+ public:
+  QuietOpenCv() : level_(cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR)) {}
+  ~QuietOpenCv() { cv::utils::logging::setLogLevel(level_); }
+
+ private:
+  cv::utils::logging::LogLevel level_;
+};
 }  // namespace
 
 void StreamOptions::Validate() const {
@@ -47,16 +126,19 @@ StreamReport RunStream(const StreamOptions& o, const FrameFn& on_frame, const st
   } catch (const cv::Exception&) {
   }
   if (!opened) throw Error(o.Source() + ": cannot open as a video (no decoder for it, or no such device)");
+  const QuietOpenCv quiet;
   StreamReport r;
-  r.source_fps = std::max(0.0, cap.get(cv::CAP_PROP_FPS));
+  // An image sequence says 1 fps; it has no rate.
+  r.source_fps = IsImageSequence(o.video) ? 0.0 : std::max(0.0, cap.get(cv::CAP_PROP_FPS));
   std::vector<double> call_ms;
   const auto t0 = std::chrono::steady_clock::now();
   // tmp: where the overlay video goes (empty: none).
   auto run = [&](const std::string& tmp) {
     cv::VideoWriter writer;
     cv::Mat frame, overlay;
+    FrameReader reader(cap, o.Source());
     while ((o.max_frames == 0 || r.frames < o.max_frames) && !(stop && stop->load())) {
-      if (!cap.read(frame) || frame.empty()) break;
+      if (!reader.Next(&frame)) break;
       if (frame.type() != CV_8UC3) throw Error(o.Source() + ": frame " + std::to_string(r.frames) + " is not 8-bit colour");
       if (!tmp.empty()) frame.copyTo(overlay);
       const auto c0 = std::chrono::steady_clock::now();
