@@ -12,7 +12,8 @@
 #
 #   scripts/vs_servo.sh RUN_DIR [CONFIG]        (CONFIG: configs/vs_servo.yaml)
 # Environment: ROUNDS (2), ROUND_EPOCHS (1: epochs of each fine-tuning), ROUND_LR (0.0005,
-# cosine), THREADS (2), GRASPVS (the build/graspvs beside this script).
+# cosine), THREADS (2), CHECKPOINT_EVERY (1000: steps between a training's checkpoints, so that a
+# killed round resumes mid-epoch), GRASPVS (the build/graspvs beside this script).
 # Resumable: a step whose result exists is skipped, a killed training resumes from its last
 # checkpoint, a killed dataset or on-policy step starts over (they write through DIR.partial).
 set -euo pipefail
@@ -23,6 +24,7 @@ rounds=${ROUNDS:-2}
 round_epochs=${ROUND_EPOCHS:-1}
 round_lr=${ROUND_LR:-0.0005}
 threads=${THREADS:-2}
+checkpoint_every=${CHECKPOINT_EVERY:-1000}
 [ -f "$cfg" ] || { echo "vs_servo.sh: config $cfg not found" >&2; exit 1; }
 [ -x "$bin" ] || { echo "vs_servo.sh: $bin not found: build first (scripts/setup.sh)" >&2; exit 1; }
 mkdir -p "$run"
@@ -43,7 +45,7 @@ train_round() {
   if [ -f "$dir/checkpoints/last.pt" ]; then
     g train --resume "$dir" --json > "$dir/result.json.tmp"
   else
-    g train --config "$cfg" --out "$dir" "$@" --json > "$dir.result.tmp"
+    g train --config "$cfg" --out "$dir" --set "train.checkpoint_every=$checkpoint_every" "$@" --json > "$dir.result.tmp"
     mv "$dir.result.tmp" "$dir/result.json.tmp"
   fi
   mv "$dir/result.json.tmp" "$dir/result.json"
