@@ -119,9 +119,10 @@ std::string StreamOptions::Source() const { return video.empty() ? "camera " + s
 StreamReport RunStream(const StreamOptions& o, const FrameFn& on_frame, const std::atomic<bool>* stop) {
   o.Validate();
   cv::VideoCapture cap;
+  const bool sequence = IsImageSequence(o.video);
   bool opened = false;
   try {  // one backend named, so that OpenCV does not try (and log) every other one
-    opened = !o.video.empty() ? cap.open(o.video, IsImageSequence(o.video) ? cv::CAP_IMAGES : cv::CAP_FFMPEG)
+    opened = !o.video.empty() ? cap.open(o.video, sequence ? cv::CAP_IMAGES : cv::CAP_FFMPEG)
                               : cap.open(o.camera);
   } catch (const cv::Exception&) {
   }
@@ -129,7 +130,9 @@ StreamReport RunStream(const StreamOptions& o, const FrameFn& on_frame, const st
   const QuietOpenCv quiet;
   StreamReport r;
   // An image sequence says 1 fps; it has no rate.
-  r.source_fps = IsImageSequence(o.video) ? 0.0 : std::max(0.0, cap.get(cv::CAP_PROP_FPS));
+  r.source_fps = sequence ? 0.0 : std::max(0.0, cap.get(cv::CAP_PROP_FPS));
+  const int fourcc = fs::path(o.out).extension() == ".mp4" ? cv::VideoWriter::fourcc('m', 'p', '4', 'v')
+                                                            : cv::VideoWriter::fourcc('M', 'J', 'P', 'G');
   std::vector<double> call_ms;
   const auto t0 = std::chrono::steady_clock::now();
   // tmp: where the overlay video goes (empty: none).
@@ -148,8 +151,6 @@ StreamReport RunStream(const StreamOptions& o, const FrameFn& on_frame, const st
         if (overlay.size() != frame.size() || overlay.type() != CV_8UC3)
           throw Error("internal: the per-frame call changed the overlay's size or type");
         // Opened at the first frame, whose size is the stream's.
-        const int fourcc = fs::path(o.out).extension() == ".mp4" ? cv::VideoWriter::fourcc('m', 'p', '4', 'v')
-                                                                  : cv::VideoWriter::fourcc('M', 'J', 'P', 'G');
         if (!writer.isOpened() && !writer.open(tmp, fourcc, r.source_fps > 0 ? r.source_fps : 30.0, overlay.size()))
           throw Error(o.out + ": cannot write an overlay video (no encoder for it here)");
         writer.write(overlay);
