@@ -18,6 +18,8 @@ packages=(
   libcpp-httplib-dev                 # graspvs serve (HTTP)
   libgtest-dev libboost-dev          # tests: GoogleTest, Boost.Geometry as a polygon reference
   python3-torch                      # benchmarks and reference tests against PyTorch
+  python3-opencv                     # the Python twin (python/graspvs): images and the window rule
+  libonnx-dev                        # graspvs export --format onnx (the libonnx LibTorch links)
   clang-14 libclang-rt-14-dev        # scripts/fuzz.sh: libFuzzer with ASan and UBSan
   opencv-doc                         # its examples/data photos are VS scene textures
 )
