@@ -66,3 +66,12 @@ target_compile_definitions(graspvs_torch_tests PRIVATE
   GRASPVS_WITH_ONEDNN=$<BOOL:${GRASPVS_WITH_ONEDNN}>)
 add_dependencies(graspvs_torch_tests graspvs)
 gtest_discover_tests(graspvs_torch_tests DISCOVERY_TIMEOUT 120)
+
+# The Python twin (python/graspvs: the networks, predict's pre/post-processing, the weights file's
+# reader): python/tests/test_twin.py. Its end-to-end tests (export, then `python -m graspvs.predict`
+# against `graspvs predict`) run only with GRASPVS_TEST_CHECKPOINT set, and are skipped otherwise.
+add_test(NAME Python.Twin
+  COMMAND /usr/bin/python3 -m unittest discover -s ${PROJECT_SOURCE_DIR}/python/tests -p "test_*.py")
+set_tests_properties(Python.Twin PROPERTIES
+  ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/python;GRASPVS_BINARY=$<TARGET_FILE:graspvs>"
+  TIMEOUT 600 LABELS python)

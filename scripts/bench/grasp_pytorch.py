@@ -1,5 +1,6 @@
-"""The PyTorch peer of `graspvs bench`: the same grasp CNN (lib/graspvs/models/grasp_net.cc) in
-Debian's PyTorch (python3-torch 1.13, the same libtorch, oneDNN and OpenBLAS that graspvs links).
+"""The PyTorch peer of `graspvs bench`: the same grasp CNN (lib/graspvs/models/grasp_net.cc, as
+python/graspvs/nets.py defines it for the Python twin) in Debian's PyTorch (python3-torch 1.13, the
+same libtorch, oneDNN and OpenBLAS that graspvs links).
 
 Prints one JSON object:
   eager_ms   median batch-1 latency, eval mode, channels-last input and weights, no_grad
@@ -14,42 +15,19 @@ Usage: /usr/bin/python3 scripts/bench/grasp_pytorch.py [threads] [runs] [train_s
 beside graspvs.
 """
 import json
+import os
 import statistics
 import sys
 import time
 
 import torch
-import torch.nn as nn
 import torch.nn.functional as F
 
-
-class GraspNet(nn.Module):
-    """conv 32 (3x3 s2 p1) + BN + pool; conv 164 (3x3 s2 p1) + BN + pool; conv 96 (3x3 p1) + BN;
-    conv 128 (3x3) + pool; flatten 4,608; FC 256 + dropout 0.5; FC 256; linear 5."""
-
-    def __init__(self, dropout=0.5):
-        super().__init__()
-        self.conv1 = nn.Conv2d(3, 32, 3, stride=2, padding=1)
-        self.bn1 = nn.BatchNorm2d(32)
-        self.conv2 = nn.Conv2d(32, 164, 3, stride=2, padding=1)
-        self.bn2 = nn.BatchNorm2d(164)
-        self.conv3 = nn.Conv2d(164, 96, 3, padding=1)
-        self.bn3 = nn.BatchNorm2d(96)
-        self.conv4 = nn.Conv2d(96, 128, 3)
-        self.fc1 = nn.Linear(4608, 256)
-        self.drop = nn.Dropout(dropout)
-        self.fc2 = nn.Linear(256, 256)
-        self.out = nn.Linear(256, 5)
-
-    def forward(self, x):
-        x = F.max_pool2d(F.relu(self.bn1(self.conv1(x))), 2)
-        x = F.max_pool2d(F.relu(self.bn2(self.conv2(x))), 2)
-        x = F.relu(self.bn3(self.conv3(x)))
-        x = F.max_pool2d(F.relu(self.conv4(x)), 2)
-        x = torch.flatten(x, 1)
-        x = self.drop(F.relu(self.fc1(x)))
-        x = F.relu(self.fc2(x))
-        return self.out(x)
+# The network: python/graspvs/nets.py, the Python twin's (one definition for the twin and this bench):
+# conv 32 (3x3 s2 p1) + BN + pool; conv 164 (3x3 s2 p1) + BN + pool; conv 96 (3x3 p1) + BN;
+# conv 128 (3x3) + pool; flatten 4,608; FC 256 + dropout 0.5; FC 256; linear 5.
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "python"))
+from graspvs.nets import GraspNet  # noqa: E402
 
 
 def median_ms(fn, x, runs, warmup=10):
