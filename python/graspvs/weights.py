@@ -18,7 +18,7 @@ import torch.nn as nn
 from . import nets
 
 FORMAT = "graspvs-weights-1"
-NORMALISATION = {"channels": "RGB", "scale": 1.0 / 127.5, "offset": -1.0}
+NORMALISATION = {"channels": "RGB", "scale": 1.0 / 127.5, "offset": -1.0, "layout": "NCHW float32"}
 CORNELL_SHORT_SIDE = 480  # serve/window.h kCornellShortSide
 
 
@@ -90,7 +90,10 @@ def make_meta(model_name: str, options: Optional[Mapping[str, Any]] = None, *,
         meta: Dict[str, Any] = {
             "kind": "grasp", "model": model_name, "options": opts,
             "inputs": [{"name": "image", "shape": [1, 3, s, s]}],
-            "output": {"dims": 6 if opts["angle"] == "sincos" else 5, "angle": opts["angle"], "codec_size": s},
+            "output": {"name": "grasp", "dims": 6 if opts["angle"] == "sincos" else 5, "angle": opts["angle"],
+                       "codec_size": s,
+                       "units": "x' = (x - S/2) / (S/2), y' likewise, w' = w / (S/2), h' = h / (S/2), S = codec_size; "
+                                "theta: theta' = theta / (pi/2); sincos: cos 2 theta, sin 2 theta"},
             "window": {"window": int(window), "out_size": s, "short_side": CORNELL_SHORT_SIDE},
             "predict": {"rotations": int(rotations), "mirror": bool(mirror)},
         }
@@ -103,8 +106,10 @@ def make_meta(model_name: str, options: Optional[Mapping[str, Any]] = None, *,
         meta = {
             "kind": "vs", "model": model_name, "options": opts,
             "inputs": [{"name": "desired", "shape": shape}, {"name": "current", "shape": list(shape)}],
-            "output": {"dims": 6, "scale": [float(linear_scale), float(angular_scale)],
-                       "units": "network output / scale = [vx, vy, vz] m/s, [wx, wy, wz] rad/s"},
+            "output": {"name": "velocity", "dims": 6, "scale": [float(linear_scale), float(angular_scale)],
+                       "units": "output[0:3] / scale[0] = (vx, vy, vz) in m/s, output[3:6] / scale[1] = "
+                                "(wx, wy, wz) in rad/s: the camera velocity taking the current view to the "
+                                "desired one (lambda = 1), in the current camera frame"},
         }
     else:
         raise ValueError("unknown model %r" % (model_name,))
