@@ -19,6 +19,7 @@ add_executable(graspvs
 target_link_libraries(graspvs PRIVATE graspvs_torch graspvs_core CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
 # The binary sits at build/graspvs so that README commands stay short.
 set_target_properties(graspvs PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+install(TARGETS graspvs RUNTIME DESTINATION bin)  # with the library (lib/CMakeLists.txt)
 
 # The load-test client of scripts/bench/serve.sh (no LibTorch).
 add_executable(serve_load serve_load/main.cc)

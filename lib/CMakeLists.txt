@@ -45,11 +45,13 @@ add_library(graspvs_core
   graspvs/serve/window.cc
   graspvs/serve/stream.cc
 )
-target_include_directories(graspvs_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(graspvs_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}> $<INSTALL_INTERFACE:include>)
 target_link_libraries(graspvs_core
   PUBLIC ${OpenCV_LIBS} Eigen3::Eigen nlohmann_json::nlohmann_json yaml-cpp Threads::Threads
   PRIVATE spdlog::spdlog)
 target_compile_definitions(graspvs_core PUBLIC GRASPVS_VERSION="${PROJECT_VERSION}")
+target_compile_features(graspvs_core PUBLIC cxx_std_17)  # for what links it, installed too
 add_dependencies(graspvs_core check_layers)
 
 if(GRASPVS_FUZZ)
@@ -96,3 +98,93 @@ endif()
 target_compile_options(graspvs_torch PRIVATE ${TORCH_CXX_FLAGS})
 target_sources(graspvs_torch PRIVATE graspvs/serve/http_service.cc)
 target_link_libraries(graspvs_torch PRIVATE PkgConfig::HTTPLIB)
+
+# --- graspvs as a C++ library (docs/export.md): `cmake --install build --prefix P` puts the two
+# static archives, the public headers (not the *_internal.h ones) and a CMake package into P, so
+# that a consumer's find_package(graspvs) gives graspvs::graspvs (both libraries), graspvs::core
+# and graspvs::torch. tests/package/install_and_consume.sh builds examples/predict against it.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+set_target_properties(graspvs_core PROPERTIES EXPORT_NAME core)
+set_target_properties(graspvs_torch PROPERTIES EXPORT_NAME torch)
+add_library(graspvs_lib INTERFACE)
+target_link_libraries(graspvs_lib INTERFACE graspvs_core graspvs_torch)
+set_target_properties(graspvs_lib PROPERTIES EXPORT_NAME graspvs)
+add_library(graspvs::core ALIAS graspvs_core)
+add_library(graspvs::torch ALIAS graspvs_torch)
+add_library(graspvs::graspvs ALIAS graspvs_lib)
+install(TARGETS graspvs_core graspvs_torch graspvs_lib EXPORT graspvsTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY graspvs/ DESTINATION include/graspvs
+  FILES_MATCHING PATTERN "*.h" PATTERN "*_internal.h" EXCLUDE)
+set(_graspvs_cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/graspvs)
+# The package's find_dependency() calls, from what the two archives link (static: the private
+# links too): a pattern for each library target and the find that defines it for a consumer. A
+# link that matches none stops the configure here, so that the installed package cannot quietly
+# lose a dependency: add its row.
+set(_graspvs_dep_table
+  "^opencv_"                 "OpenCV COMPONENTS core imgproc imgcodecs videoio"
+  "^Eigen3::"                "Eigen3 NO_MODULE"
+  "^nlohmann_json::"         "nlohmann_json"
+  "^yaml-cpp$"               "yaml-cpp"
+  "^Threads::"               "Threads"
+  "^ZLIB::"                  "ZLIB"
+  "^spdlog::"                "spdlog"
+  "^(torch|torch_library)$"  "Torch"
+  "^DNNL::"                  "dnnl 2 CONFIG"
+  "^onnx(_proto)?$"          "ONNX"
+  "^PkgConfig::HTTPLIB$"     "PKGCONFIG HTTPLIB cpp-httplib"
+  "^(graspvs_|/)"            "")  # ours, and libraries named by their path (LibTorch's libc10.so)
+set(GRASPVS_FIND_DEPENDENCIES "")
+set(_graspvs_found "")
+foreach(_tgt graspvs_core graspvs_torch)
+  get_target_property(_links ${_tgt} LINK_LIBRARIES)
+  get_target_property(_ilinks ${_tgt} INTERFACE_LINK_LIBRARIES)
+  foreach(_lib IN LISTS _links _ilinks)
+    string(REGEX REPLACE "^\\$<LINK_ONLY:(.*)>$" "\\1" _lib "${_lib}")
+    if(_lib STREQUAL "" OR _lib MATCHES "-NOTFOUND$")
+      continue()
+    endif()
+    set(_find "?")
+    set(_rows ${_graspvs_dep_table})
+    while(_rows)
+      list(POP_FRONT _rows _pattern _args)
+      if(_lib MATCHES "${_pattern}")
+        set(_find "${_args}")
+        break()
+      endif()
+    endwhile()
+    if(_find STREQUAL "?")
+      message(FATAL_ERROR "lib/CMakeLists.txt: ${_tgt} links ${_lib}, which the installed package "
+                          "would not find: add its find_dependency() to _graspvs_dep_table")
+    endif()
+    if(_find STREQUAL "" OR "${_find}" IN_LIST _graspvs_found)
+      continue()
+    endif()
+    list(APPEND _graspvs_found "${_find}")
+    if(_find MATCHES "^PKGCONFIG ([^ ]+) (.+)$")  # a pkg-config module's PkgConfig::<prefix>
+      string(APPEND GRASPVS_FIND_DEPENDENCIES
+        "find_dependency(PkgConfig)\n"
+        "if(NOT TARGET PkgConfig::${CMAKE_MATCH_1})\n"
+        "  pkg_check_modules(${CMAKE_MATCH_1} QUIET IMPORTED_TARGET ${CMAKE_MATCH_2})\n"
+        "  if(NOT ${CMAKE_MATCH_1}_FOUND)\n"
+        "    set(graspvs_FOUND FALSE)\n"
+        "    set(graspvs_NOT_FOUND_MESSAGE \"graspvs needs the pkg-config module ${CMAKE_MATCH_2}\")\n"
+        "    return()\n"
+        "  endif()\n"
+        "endif()\n")
+    else()
+      string(APPEND GRASPVS_FIND_DEPENDENCIES "find_dependency(${_find})\n")
+    endif()
+  endforeach()
+endforeach()
+install(EXPORT graspvsTargets NAMESPACE graspvs:: DESTINATION ${_graspvs_cmake_dir})
+configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/graspvsConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/graspvsConfig.cmake INSTALL_DESTINATION ${_graspvs_cmake_dir})
+# 0.x: a minor release may change the interface.
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/graspvsConfigVersion.cmake
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/graspvsConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/graspvsConfigVersion.cmake
+  DESTINATION ${_graspvs_cmake_dir})

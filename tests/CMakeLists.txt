@@ -67,6 +67,13 @@ target_compile_definitions(graspvs_torch_tests PRIVATE
 add_dependencies(graspvs_torch_tests graspvs)
 gtest_discover_tests(graspvs_torch_tests DISCOVERY_TIMEOUT 120)
 
+# graspvs as an installed library: `cmake --install` of this build into a temporary prefix,
+# examples/predict configured and built against that prefix alone, its rectangle checked against
+# `graspvs predict --json` (tests/package/install_and_consume.sh; compiles one file, trains 1 step).
+add_test(NAME Package.InstallAndConsume
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/install_and_consume.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${CMAKE_COMMAND})
+set_tests_properties(Package.InstallAndConsume PROPERTIES TIMEOUT 300 LABELS package)
+
 # The Python twin (python/graspvs: the networks, predict's pre/post-processing, the weights file's
 # reader): python/tests/test_twin.py. Its end-to-end tests (export, then `python -m graspvs.predict`
 # against `graspvs predict`) run only with GRASPVS_TEST_CHECKPOINT set, and are skipped otherwise.

@@ -13,6 +13,16 @@
 
 namespace graspvs::app {
 void PrintJson(const nlohmann::json& j) { std::cout << j.dump() << std::endl; }
+
+namespace {
+// "info, score, ...": the subcommands, in the order --help lists them.
+std::string SubcommandNames(CLI::App& app) {
+  std::string names;
+  for (const CLI::App* sub : app.get_subcommands([](CLI::App* s) { return !s->get_name().empty(); }))
+    names += (names.empty() ? "" : ", ") + sub->get_name();
+  return names;
+}
+}  // namespace
 }  // namespace graspvs::app
 
 int main(int argc, char** argv) {
@@ -23,15 +33,16 @@ int main(int argc, char** argv) {
 
   CLI::App app{"graspvs: real-time grasp detection and learned visual servoing on CPU"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", "graspvs " GRASPVS_VERSION);
   int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  app.add_option("--threads", threads, "LibTorch threads, set once at start-up")
-      ->check(CLI::PositiveNumber);
+  app.add_option("--threads", threads, "LibTorch threads, set once at start-up (at least 1)");
   bool quiet = false;
   app.add_flag("-q,--quiet", quiet, "warnings and errors only on stderr");
   int64_t max_pixels = graspvs::MaxImagePixels();
   app.add_option("--max-image-pixels", max_pixels, "largest image decoded (width x height), checked before decoding")
       ->capture_default_str();
   app.parse_complete_callback([&] {
+    if (threads < 1) throw graspvs::OptionError("--threads must be at least 1, got " + std::to_string(threads));
     graspvs::SetMaxImagePixels(max_pixels);
     // Thread counts are set once, here, before any work starts.
     graspvs::InitThreads(threads);
@@ -56,6 +67,20 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
+    // No subcommand, or one that is not there: say which, and name those there are.
+    if (e.get_exit_code() != 0 && app.get_subcommands().empty()) {
+      const std::vector<std::string> rest = app.remaining();  // what parsing left unused
+      if (!rest.empty() && (rest[0].empty() || rest[0][0] != '-')) {
+        std::cerr << "graspvs: error: unknown subcommand '" << rest[0] << "'; the subcommands are: "
+                  << graspvs::app::SubcommandNames(app) << std::endl;
+        return 2;
+      }
+      if (rest.empty() && dynamic_cast<const CLI::RequiredError*>(&e)) {
+        std::cerr << "graspvs: error: give a subcommand: " << graspvs::app::SubcommandNames(app)
+                  << " (graspvs --help for more)" << std::endl;
+        return 2;
+      }
+    }
     return app.exit(e);
   } catch (const graspvs::Error& e) {
     std::cerr << "graspvs: error: " << e.what() << std::endl;

@@ -436,3 +436,49 @@ TEST(Cli, ScoreRefusesAbsurdCoordinates) {
 
 }  // namespace
 }  // namespace graspvs
+
+// The root command's own messages: --version, a missing or unknown subcommand, a --threads below 1.
+namespace graspvs {
+namespace {
+
+TEST(Cli, VersionPrintsTheProjectVersion) {
+  const auto r = RunGraspvs("--version");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out, "graspvs " GRASPVS_VERSION "\n");
+  EXPECT_EQ(std::string(GRASPVS_VERSION), "0.1.0");  // project(graspvs VERSION ...)
+}
+
+TEST(Cli, UnknownOrMissingSubcommandNamesTheSubcommands) {
+  auto r = RunGraspvs("");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.out, "");
+  EXPECT_NE(r.err.find("graspvs: error: give a subcommand: info, score, dataset, train, eval, predict,"), std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find(", servo-stream"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("(graspvs --help for more)"), std::string::npos) << r.err;
+  r = RunGraspvs("-q --threads 1 foo --json");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.out, "");
+  EXPECT_NE(r.err.find("graspvs: error: unknown subcommand 'foo'; the subcommands are: info, score, dataset,"),
+            std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("A subcommand is required"), std::string::npos) << r.err;  // not CLI11's text
+  // A known subcommand with a stray word is still CLI11's message about that word.
+  r = RunGraspvs("info foo");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("foo"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("unknown subcommand"), std::string::npos) << r.err;
+}
+
+TEST(Cli, ThreadsBelowOneIsRefusedInWords) {
+  for (const char* n : {"0", "-3"}) {
+    const auto r = RunGraspvs(std::string("--threads ") + n + " info --json");
+    EXPECT_EQ(r.exit_code, 1) << n;
+    EXPECT_EQ(r.out, "") << n;
+    EXPECT_EQ(r.err, std::string("graspvs: error: --threads must be at least 1, got ") + n + "\n");
+  }
+  const auto ok = RunGraspvs("--threads 1 info --json");
+  EXPECT_EQ(ok.exit_code, 0) << ok.err;
+}
+
+}  // namespace
+}  // namespace graspvs
