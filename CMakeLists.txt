@@ -36,6 +36,8 @@ if(NOT GRASPVS_FUZZ)
   # which select the TLS and compression parts it was built with, come from pkg-config).
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+  # graspvs export --format onnx: Debian's libonnx-dev, the libonnx that LibTorch itself links.
+  find_package(ONNX REQUIRED)
 endif()
 
 # oneDNN for the fast inference paths (lib/graspvs/serve/onednn.h): libdnnl-dev's headers and

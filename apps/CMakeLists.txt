@@ -14,6 +14,7 @@ add_executable(graspvs
   graspvs/cmd_cv.cc
   graspvs/cmd_serve.cc
   graspvs/cmd_servo_stream.cc
+  graspvs/cmd_export.cc
   graspvs/controller.cc
 )
 target_link_libraries(graspvs PRIVATE graspvs_torch graspvs_core CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)

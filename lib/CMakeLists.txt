@@ -98,6 +98,9 @@ endif()
 target_compile_options(graspvs_torch PRIVATE ${TORCH_CXX_FLAGS})
 target_sources(graspvs_torch PRIVATE graspvs/serve/http_service.cc)
 target_link_libraries(graspvs_torch PRIVATE PkgConfig::HTTPLIB)
+# graspvs export: TorchScript and the weights file through LibTorch, ONNX through libonnx.
+target_sources(graspvs_torch PRIVATE graspvs/serve/export.cc graspvs/serve/export_onnx.cc)
+target_link_libraries(graspvs_torch PRIVATE onnx)
 
 # --- graspvs as a C++ library (docs/export.md): `cmake --install build --prefix P` puts the two
 # static archives, the public headers (not the *_internal.h ones) and a CMake package into P, so

@@ -20,6 +20,7 @@ add_executable(graspvs_core_tests
   sim/onpolicy_test.cc
   apps/cli_test.cc
   apps/serve_test.cc
+  apps/export_cli_test.cc
   config/config_test.cc
   config/defaults_test.cc
   data/grasp_codec_test.cc
@@ -35,6 +36,7 @@ target_include_directories(graspvs_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR
 target_link_libraries(graspvs_core_tests PRIVATE graspvs_core GTest::gtest_main Boost::headers PkgConfig::HTTPLIB)
 target_compile_definitions(graspvs_core_tests PRIVATE
   GRASPVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  GRASPVS_PYTHON="/usr/bin/python3"  # Debian's, with python3-torch: the Python twin's CLI test
   GRASPVS_SAMPLE_DIR="${PROJECT_SOURCE_DIR}/datasets/cornell-sample"
   GRASPVS_BINARY="$<TARGET_FILE:graspvs>")
 add_dependencies(graspvs_core_tests graspvs)
@@ -54,9 +56,12 @@ add_executable(graspvs_torch_tests
   train/hooks_test.cc
   serve/grasp_engine_test.cc
   serve/vs_predictor_test.cc
+  serve/export_test.cc
 )
 target_include_directories(graspvs_torch_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(graspvs_torch_tests PRIVATE graspvs_torch GTest::gtest_main)
+# OpenCV's DNN module runs the ONNX exports in serve/export_test.cc (libopencv-dev brings it).
+find_package(OpenCV REQUIRED COMPONENTS dnn)
+target_link_libraries(graspvs_torch_tests PRIVATE graspvs_torch GTest::gtest_main opencv_dnn)
 target_compile_definitions(graspvs_torch_tests PRIVATE
   GRASPVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   GRASPVS_PYTHON="/usr/bin/python3"  # Debian's, which has python3-torch

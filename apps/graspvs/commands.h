@@ -21,6 +21,7 @@ void RegisterGraspBench(CLI::App& root);
 void RegisterCv(CLI::App& root);
 void RegisterServe(CLI::App& root);
 void RegisterServoStream(CLI::App& root);
+void RegisterExport(CLI::App& root);
 
 // Prints exactly one JSON object on stdout (the CLI contract) followed by a newline.
 void PrintJson(const nlohmann::json& j);

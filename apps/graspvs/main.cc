@@ -63,6 +63,7 @@ int main(int argc, char** argv) {
   graspvs::app::RegisterCv(app);
   graspvs::app::RegisterServe(app);
   graspvs::app::RegisterServoStream(app);
+  graspvs::app::RegisterExport(app);
 
   try {
     app.parse(argc, argv);
