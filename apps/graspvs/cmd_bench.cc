@@ -11,12 +11,16 @@ namespace graspvs::app {
 
 void RegisterBench(CLI::App& root) {
   auto* cmd = root.add_subcommand("bench", "batch-1 latency of each model on the fast inference path");
-  static std::string checkpoint;
+  static std::string checkpoint, vs_checkpoint;
+  static bool one_view = false;
   static int runs = 200, train_steps = 5;
   static std::vector<std::string> sets;
   static std::vector<std::string> names = {"grasp", "vs1", "vs2", "vs3", "vs4"};
   static bool json = false;
   cmd->add_option("--checkpoint", checkpoint, "grasp checkpoint (default: untrained weights; same speed)");
+  cmd->add_option("--vs-checkpoint", vs_checkpoint,
+                  "a VS checkpoint: of the VS models, only its own is timed, at its own size");
+  cmd->add_flag("--one-view", one_view, "time the grasp network on one view, whatever test-time views the checkpoint asks for");
   cmd->add_option("--runs", runs, "timed runs per model (median reported)")->capture_default_str();
   cmd->add_option("--models", names, "models to time (grasp, vs1..vs4; VS at 640x360, untrained weights)")
       ->delimiter(',')
@@ -35,7 +39,12 @@ void RegisterBench(CLI::App& root) {
       if (name == "grasp") {
         GraspPredictor grasp =
             checkpoint.empty() ? GraspPredictor::Untrained() : GraspPredictor::FromCheckpoint(checkpoint);
+        if (one_view) grasp.SetTestTime(TestTimeAugment{});
         report(name, grasp.MedianLatencyMs(runs));
+      } else if (!vs_checkpoint.empty()) {
+        VsPredictor vs = VsPredictor::FromCheckpoint(vs_checkpoint);
+        if (vs.name() != name) continue;  // --models lists it; the checkpoint is another model
+        report(name, vs.MedianLatencyMs(runs));
       } else {
         report(name, VsPredictor::Untrained(name).MedianLatencyMs(runs));  // throws on an unknown name
       }
