@@ -22,6 +22,7 @@
 #include "graspvs/serve/vs_predictor.h"
 #include "graspvs/train/checkpoint.h"
 #include "test_util.h"
+#include "torch_test_util.h"
 
 namespace fs = std::filesystem;
 
@@ -47,20 +48,7 @@ std::string MakeCheckpoint(const TempDir& t, const std::string& name) {
     const VsTrainConfig v = ReadVsTrainConfig(cfg);
     model = VsModels().Build(v.model_name, v.model);
   }
-  {
-    torch::NoGradGuard no_grad;
-    for (const auto& item : model->named_modules()) {
-      if (auto* bn = dynamic_cast<torch::nn::BatchNorm2dImpl*>(item.value().get())) {
-        bn->running_mean.uniform_(-0.5, 0.5);
-        bn->running_var.uniform_(0.3, 3.0);
-        bn->weight.uniform_(0.5, 1.5);
-        bn->bias.uniform_(-0.3, 0.3);
-      }
-      const std::string& key = item.key();
-      if (key.size() >= 8 && key.compare(key.size() - 8, 8, "head.out") == 0)
-        dynamic_cast<torch::nn::LinearImpl&>(*item.value()).weight.mul_(40);
-    }
-  }
+  test::RandomiseForComparison(*model);
   torch::optim::SGD optimizer(model->parameters(), 0.1);
   const std::string path = t / (name + ".ckpt.pt");
   SaveCheckpoint(path, *model, optimizer, TrainState{}, cfg.Dump());

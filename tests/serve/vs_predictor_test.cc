@@ -16,6 +16,7 @@
 #include "graspvs/serve/vs_engine.h"
 #include "graspvs/models/tensor_io.h"
 #include "graspvs/serve/vs_predictor_internal.h"
+#include "torch_test_util.h"
 
 namespace graspvs {
 
@@ -25,23 +26,12 @@ namespace {
 
 const std::vector<std::string> kModels = {"vs1", "vs2", "vs3", "vs4"};
 
-// A VS net whose batch norms do something (running statistics and affine parameters far from
-// the 0/1 defaults), with output layers scaled so that the six outputs are O(1), in eval mode.
+// A VS net whose batch norms and outputs are far from the defaults (RandomiseForComparison), in
+// eval mode.
 std::shared_ptr<VsNetImpl> RandomisedModel(const std::string& name, const VsNetOptions& o, uint64_t seed) {
   torch::manual_seed(seed);
   auto model = VsModels().Build(name, o);
-  torch::NoGradGuard no_grad;
-  for (const auto& item : model->named_modules()) {
-    if (auto* bn = dynamic_cast<torch::nn::BatchNorm2dImpl*>(item.value().get())) {
-      bn->running_mean.uniform_(-0.5, 0.5);
-      bn->running_var.uniform_(0.3, 3.0);
-      bn->weight.uniform_(0.5, 1.5);
-      bn->bias.uniform_(-0.3, 0.3);
-    }
-    const std::string& key = item.key();
-    if (key.size() >= 8 && key.compare(key.size() - 8, 8, "head.out") == 0)
-      dynamic_cast<torch::nn::LinearImpl&>(*item.value()).weight.mul_(40);
-  }
+  test::RandomiseForComparison(*model);
   model->eval();
   return model;
 }
