@@ -11,7 +11,8 @@
 # label size, the on-policy episodes' outcome) goes to RUN_DIR/rounds.json.
 #
 #   scripts/vs_servo.sh RUN_DIR [CONFIG]        (CONFIG: configs/vs_servo.yaml)
-# Environment: ROUNDS (2), ROUND_EPOCHS (1: epochs of each fine-tuning), ROUND_LR (0.0005,
+# Environment: ROUNDS (3: the rounds behind docs/sim.md's benchmark; about 255 min on 2 cores),
+# ROUND_EPOCHS (1: epochs of each fine-tuning), ROUND_LR (0.0005,
 # cosine), THREADS (2), CHECKPOINT_EVERY (1000: steps between a training's checkpoints, so that a
 # killed round resumes mid-epoch), GRASPVS (the build/graspvs beside this script).
 # Resumable: a step whose result exists is skipped, a killed training resumes from its last
@@ -20,7 +21,7 @@ set -euo pipefail
 run=${1:?usage: scripts/vs_servo.sh RUN_DIR [CONFIG]}
 cfg=${2:-configs/vs_servo.yaml}
 bin=${GRASPVS:-$(dirname "$0")/../build/graspvs}
-rounds=${ROUNDS:-2}
+rounds=${ROUNDS:-3}
 round_epochs=${ROUND_EPOCHS:-1}
 round_lr=${ROUND_LR:-0.0005}
 threads=${THREADS:-2}
