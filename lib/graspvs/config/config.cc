@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <functional>
 #include <fstream>
+#include <mutex>
 #include <sstream>
 
 namespace graspvs {
@@ -38,8 +39,13 @@ template <> const char* TypeName<std::string>() { return "a string"; }
 }  // namespace
 
 Config Config::Defaults() {
+  // Parsed once (every config read starts here: a cv or a fuzzer reads thousands), then copied;
+  // the lock because yaml-cpp promises nothing about concurrent reads of one tree.
+  static const YAML::Node parsed = YAML::Load(DefaultConfigYaml());
+  static std::mutex lock;
   Config c;
-  c.root_ = YAML::Load(DefaultConfigYaml());
+  std::lock_guard<std::mutex> guard(lock);
+  c.root_ = YAML::Clone(parsed);
   return c;
 }
 
