@@ -80,10 +80,16 @@ add_test(NAME Package.InstallAndConsume
 set_tests_properties(Package.InstallAndConsume PROPERTIES TIMEOUT 300 LABELS package)
 
 # The Python twin (python/graspvs: the networks, predict's pre/post-processing, the weights file's
-# reader): python/tests/test_twin.py. Its end-to-end tests (export, then `python -m graspvs.predict`
-# against `graspvs predict`) run only with GRASPVS_TEST_CHECKPOINT set, and are skipped otherwise.
+# reader): python/tests/test_twin.py, its end-to-end tests (export, then the twin against `graspvs
+# predict` and `graspvs servo-stream`) on the checkpoints of the fixture make_checkpoints.sh, and
+# required to run (GRASPVS_REQUIRE_E2E=1: a missing piece fails, it is never skipped).
+set(_graspvs_twin_runs ${CMAKE_CURRENT_BINARY_DIR}/python_twin_runs)
+add_test(NAME Python.TwinCheckpoints
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python/make_checkpoints.sh $<TARGET_FILE:graspvs>
+          ${PROJECT_SOURCE_DIR}/datasets/cornell-sample ${_graspvs_twin_runs})
+set_tests_properties(Python.TwinCheckpoints PROPERTIES FIXTURES_SETUP python_twin TIMEOUT 300 LABELS python)
 add_test(NAME Python.Twin
   COMMAND /usr/bin/python3 -m unittest discover -s ${PROJECT_SOURCE_DIR}/python/tests -p "test_*.py")
 set_tests_properties(Python.Twin PROPERTIES
-  ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/python;GRASPVS_BINARY=$<TARGET_FILE:graspvs>"
-  TIMEOUT 600 LABELS python)
+  ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/python;GRASPVS_BINARY=$<TARGET_FILE:graspvs>;GRASPVS_REQUIRE_E2E=1;GRASPVS_TEST_CHECKPOINT=${_graspvs_twin_runs}/grasp;GRASPVS_TEST_VS_CHECKPOINT=${_graspvs_twin_runs}/vs"
+  FIXTURES_REQUIRED python_twin TIMEOUT 600 LABELS python)

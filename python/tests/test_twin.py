@@ -8,7 +8,8 @@ weights files round-trip; check_exports.py on files made here. The end-to-end te
 `python -m graspvs.predict --json` with `graspvs predict --json` on the same checkpoint through
 `graspvs export --format weights`: they need GRASPVS_BINARY (the graspvs executable) and
 GRASPVS_TEST_CHECKPOINT (a grasp checkpoint or run folder; GRASPVS_TEST_VS_CHECKPOINT for the VS
-one) and are skipped without them, unless GRASPVS_REQUIRE_E2E=1, when the grasp one fails.
+one) and are skipped without them, unless GRASPVS_REQUIRE_E2E=1, when they fail (ctest sets it, with
+the checkpoints of its fixture tests/python/make_checkpoints.sh).
 """
 import json
 import math
@@ -559,7 +560,7 @@ class EndToEndTest(unittest.TestCase):
                 self.assertEqual(cxx.stdout.split("[")[0], py.stdout.split("[")[0], name)
 
     def test_velocity_matches_graspvs(self):
-        binary, checkpoint = self._require("GRASPVS_TEST_VS_CHECKPOINT", False)
+        binary, checkpoint = self._require("GRASPVS_TEST_VS_CHECKPOINT", _env("GRASPVS_REQUIRE_E2E") == "1")
         with tempfile.TemporaryDirectory() as tmp:
             w = os.path.join(tmp, "vs.weights.pt")
             self._export(binary, checkpoint, w)
