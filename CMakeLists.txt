@@ -30,11 +30,13 @@ find_package(spdlog REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)  # CRC-32 of checkpoint weights
+find_package(PkgConfig REQUIRED)
+# PNG decoding 2-3x faster than OpenCV's (data/png_decode_internal.h): Debian's libdeflate-dev.
+pkg_check_modules(DEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 if(NOT GRASPVS_FUZZ)
   find_package(Torch REQUIRED)
   # graspvs serve's HTTP server: Debian's libcpp-httplib-dev (a compiled library: its flags,
   # which select the TLS and compression parts it was built with, come from pkg-config).
-  find_package(PkgConfig REQUIRED)
   pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
   # graspvs export --format onnx: Debian's libonnx-dev, the libonnx that LibTorch itself links.
   find_package(ONNX REQUIRED)

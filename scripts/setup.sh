@@ -15,6 +15,7 @@ packages=(
                                      # the same libdnnl.so.2 (2.6.3) that libtorch-dev loads
   libopencv-dev libeigen3-dev libyaml-cpp-dev libcli11-dev libspdlog-dev nlohmann-json3-dev
   zlib1g-dev                         # CRC-32 of checkpoint weights
+  libdeflate-dev                     # PNG decoding 2-3x faster than OpenCV's (serve's requests)
   libcpp-httplib-dev                 # graspvs serve (HTTP)
   libgtest-dev libboost-dev          # tests: GoogleTest, Boost.Geometry as a polygon reference
   python3-torch                      # benchmarks and reference tests against PyTorch

@@ -26,6 +26,7 @@ add_executable(graspvs_core_tests
   data/grasp_codec_test.cc
   data/augment_test.cc
   data/image_io_test.cc
+  data/png_decode_test.cc
   data/grasp_batches_test.cc
   eval/stats_test.cc
   serve/window_test.cc
@@ -33,7 +34,8 @@ add_executable(graspvs_core_tests
   serve/stream_test.cc
 )
 target_include_directories(graspvs_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(graspvs_core_tests PRIVATE graspvs_core GTest::gtest_main Boost::headers PkgConfig::HTTPLIB)
+target_link_libraries(graspvs_core_tests PRIVATE graspvs_core GTest::gtest_main Boost::headers PkgConfig::HTTPLIB
+  ZLIB::ZLIB)  # data/png_decode_test.cc writes PNGs by hand
 target_compile_definitions(graspvs_core_tests PRIVATE
   GRASPVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   GRASPVS_PYTHON="/usr/bin/python3"  # Debian's, with python3-torch: the Python twin's CLI test

@@ -1,17 +1,52 @@
+#include <algorithm>
+#include <chrono>
 #include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <opencv2/imgcodecs.hpp>
 
 #include "commands.h"
 #include "graspvs/serve/grasp_predictor.h"
 #include "graspvs/serve/runtime.h"
 #include "graspvs/serve/vs_predictor.h"
 #include "graspvs/config/config.h"
+#include "graspvs/data/image_io.h"
 #include "graspvs/train/grasp_train.h"
 
 namespace graspvs::app {
 
+namespace {
+// graspvs' decoder (data/image_io.h) against OpenCV's imdecode on one file's bytes, run after
+// run in turn so that both see the same machine load: median ms of each and their ratio.
+nlohmann::json BenchDecode(const std::string& path, int runs) {
+  std::ifstream in(path, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const cv::Mat reference = DecodeImage(bytes, path);  // a clear error on a bad file
+  const std::vector<uchar> buf(bytes.begin(), bytes.end());
+  std::vector<double> ours, opencv;
+  auto time = [](auto&& f) {
+    const auto t0 = std::chrono::steady_clock::now();
+    f();
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  };
+  for (int i = 0; i < runs + 3; ++i) {  // 3 warm-up rounds
+    const double a = time([&] { DecodeImage(bytes, path); });
+    const double b = time([&] { cv::imdecode(buf, cv::IMREAD_COLOR); });
+    if (i >= 3) ours.push_back(a), opencv.push_back(b);
+  }
+  auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  const double m_ours = median(ours), m_opencv = median(opencv);
+  return {{"image", path}, {"width", reference.cols}, {"height", reference.rows}, {"runs", runs},
+          {"graspvs_ms", m_ours}, {"opencv_ms", m_opencv}, {"ratio", m_ours / m_opencv}};
+}
+}  // namespace
+
 void RegisterBench(CLI::App& root) {
   auto* cmd = root.add_subcommand("bench", "batch-1 latency of each model on the fast inference path");
-  static std::string checkpoint, vs_checkpoint;
+  static std::string checkpoint, vs_checkpoint, decode;
   static bool one_view = false;
   static int runs = 200, train_steps = 5;
   static std::vector<std::string> sets;
@@ -29,8 +64,23 @@ void RegisterBench(CLI::App& root) {
                   "timed training steps at the default batch (144) on the sample; 0: skip")
       ->capture_default_str();
   cmd->add_option("--set", sets, "config override for the training measurement (e.g. train.batch_size=32)");
+  cmd->add_option("--decode", decode,
+                  "time only image decoding: graspvs' decoder against OpenCV's imdecode on this file, in turn");
   cmd->add_flag("--json", json, "print one JSON object");
   cmd->callback([] {
+    if (!decode.empty()) {
+      if (runs < 1) throw OptionError("--runs must be at least 1, got " + std::to_string(runs));
+      const nlohmann::json d = BenchDecode(decode, runs);
+      if (json) {
+        PrintJson({{"cpu", CpuName()}, {"decode", d}});
+        return;
+      }
+      std::printf("%s, 1 thread: decoding %s (%d x %d), median of %d\n  graspvs %.3f ms, OpenCV imdecode %.3f ms, "
+                  "ratio %.2f\n",
+                  CpuName().c_str(), decode.c_str(), d["width"].get<int>(), d["height"].get<int>(), runs,
+                  d["graspvs_ms"].get<double>(), d["opencv_ms"].get<double>(), d["ratio"].get<double>());
+      return;
+    }
     nlohmann::json models = nlohmann::json::object();
     auto report = [&](const std::string& name, double ms) {
       models[name] = {{"batch1_ms", ms}, {"fps", 1000.0 / ms}};

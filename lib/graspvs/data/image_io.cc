@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "graspvs/common/error.h"
+#include "graspvs/data/png_decode_internal.h"
 
 namespace graspvs {
 
@@ -81,6 +82,7 @@ cv::Mat DecodeImage(const std::string& bytes, const std::string& path) {
     throw DataError(path + ": " + std::to_string(w) + " x " + std::to_string(h) + " pixels is over the limit of " +
                     std::to_string(MaxImagePixels()) + " (graspvs --max-image-pixels N)");
   cv::Mat img;
+  if (DecodePngFast(bytes, &img)) return img;  // the header's size was checked above
   try {
     img = cv::imdecode(cv::Mat(1, static_cast<int>(bytes.size()), CV_8U, const_cast<char*>(bytes.data())),
                        cv::IMREAD_COLOR);

@@ -1,0 +1,114 @@
+#include "graspvs/data/png_decode_internal.h"
+
+#include <libdeflate.h>
+
+#include <cstdint>
+#include <cstdlib>
+#include <memory>
+#include <opencv2/imgproc.hpp>
+#include <vector>
+
+namespace graspvs {
+
+namespace {
+
+uint32_t Big32(const unsigned char* p) {
+  return (uint32_t(p[0]) << 24) | (uint32_t(p[1]) << 16) | (uint32_t(p[2]) << 8) | uint32_t(p[3]);
+}
+
+struct DecompressorFree {
+  void operator()(libdeflate_decompressor* d) const { libdeflate_free_decompressor(d); }
+};
+
+libdeflate_decompressor* ThreadDecompressor() {
+  thread_local std::unique_ptr<libdeflate_decompressor, DecompressorFree> d(libdeflate_alloc_decompressor());
+  return d.get();
+}
+
+int Paeth(int a, int b, int c) {
+  const int p = a + b - c, pa = std::abs(p - a), pb = std::abs(p - b), pc = std::abs(p - c);
+  return (pa <= pb && pa <= pc) ? a : (pb <= pc ? b : c);
+}
+
+// Undoes the PNG filter of one row in place (PNG spec section 9); `prior` is the previous row,
+// already unfiltered (zeros for the first). False for an unknown filter type.
+bool Unfilter(int type, unsigned char* row, const unsigned char* prior, size_t n, size_t bpp) {
+  switch (type) {
+    case 0:
+      return true;
+    case 1:
+      for (size_t i = bpp; i < n; ++i) row[i] = uint8_t(row[i] + row[i - bpp]);
+      return true;
+    case 2:
+      for (size_t i = 0; i < n; ++i) row[i] = uint8_t(row[i] + prior[i]);
+      return true;
+    case 3:
+      for (size_t i = 0; i < bpp; ++i) row[i] = uint8_t(row[i] + (prior[i] >> 1));
+      for (size_t i = bpp; i < n; ++i) row[i] = uint8_t(row[i] + ((row[i - bpp] + prior[i]) >> 1));
+      return true;
+    case 4:
+      for (size_t i = 0; i < bpp; ++i) row[i] = uint8_t(row[i] + prior[i]);  // Paeth(0, b, 0) = b
+      for (size_t i = bpp; i < n; ++i) row[i] = uint8_t(row[i] + Paeth(row[i - bpp], prior[i], prior[i - bpp]));
+      return true;
+    default:
+      return false;
+  }
+}
+
+}  // namespace
+
+bool DecodePngFast(const std::string& bytes, cv::Mat* bgr) {
+  const auto* b = reinterpret_cast<const unsigned char*>(bytes.data());
+  const size_t size = bytes.size();
+  if (size < 8 || bytes.compare(0, 8, "\x89PNG\r\n\x1a\n") != 0) return false;
+  uint32_t width = 0, height = 0;
+  int channels = 0;
+  std::string idat;
+  bool ended = false;
+  for (size_t at = 8; !ended;) {
+    if (at + 12 > size) return false;  // truncated
+    const uint32_t length = Big32(b + at);
+    if (length > size - at - 12) return false;
+    const unsigned char* type = b + at + 4;
+    const unsigned char* data = b + at + 8;
+    if (libdeflate_crc32(0, type, length + 4) != Big32(data + length)) return false;
+    const std::string name(reinterpret_cast<const char*>(type), 4);
+    if (at == 8) {  // IHDR first: 8-bit depth, grey (0), RGB (2) or RGBA (6), not interlaced
+      if (name != "IHDR" || length != 13) return false;
+      width = Big32(data);
+      height = Big32(data + 4);
+      const int depth = data[8], colour = data[9];
+      if (depth != 8 || data[10] != 0 || data[11] != 0 || data[12] != 0) return false;
+      channels = colour == 0 ? 1 : colour == 2 ? 3 : colour == 6 ? 4 : 0;
+      if (channels == 0 || width == 0 || height == 0 || width > (1u << 24) || height > (1u << 24)) return false;
+    } else if (name == "IDAT") {
+      idat.append(reinterpret_cast<const char*>(data), length);
+    } else if (name == "IEND") {
+      ended = true;
+    } else if ((type[0] & 0x20) == 0 || name == "tRNS" || name == "eXIf") {
+      return false;  // a critical chunk (PLTE, ...), transparency, orientation: OpenCV's to handle
+    }
+    at += 12 + size_t(length);
+  }
+  const size_t stride = size_t(width) * channels + 1;  // each row: its filter type, then pixels
+  const size_t total = stride * height;
+  if (idat.empty() || total / height != stride || total > (size_t(1) << 34)) return false;
+  std::vector<unsigned char> raw(total);
+  size_t got = 0;
+  if (libdeflate_zlib_decompress(ThreadDecompressor(), idat.data(), idat.size(), raw.data(), total, &got) !=
+          LIBDEFLATE_SUCCESS ||
+      got != total)
+    return false;
+  const std::vector<unsigned char> zeros(stride, 0);
+  for (size_t y = 0; y < height; ++y) {
+    unsigned char* row = raw.data() + y * stride;
+    const unsigned char* prior = y == 0 ? zeros.data() + 1 : row - stride + 1;
+    if (!Unfilter(row[0], row + 1, prior, stride - 1, size_t(channels))) return false;
+  }
+  const cv::Mat rows(int(height), int(width), CV_8UC(channels), raw.data() + 1, stride);
+  const int code = channels == 1 ? cv::COLOR_GRAY2BGR : channels == 3 ? cv::COLOR_RGB2BGR : cv::COLOR_RGBA2BGR;
+  cv::cvtColor(rows, *bgr, code);
+  return true;
+}
+
+}  // namespace graspvs

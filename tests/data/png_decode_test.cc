@@ -1,0 +1,156 @@
+#include "graspvs/data/png_decode_internal.h"
+
+#include <gtest/gtest.h>
+#include <zlib.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "graspvs/common/error.h"
+#include "graspvs/data/image_io.h"
+
+namespace graspvs {
+namespace {
+
+std::string Bytes(const std::vector<uchar>& v) { return std::string(v.begin(), v.end()); }
+
+cv::Mat Random(int w, int h, int type, unsigned seed) {
+  cv::Mat m(h, w, type);
+  cv::theRNG().state = seed;
+  cv::randu(m, 0, 256);
+  cv::GaussianBlur(m, m, cv::Size(5, 5), 0);  // smooth, like a photo: filters have something to do
+  return m;
+}
+
+bool Same(const cv::Mat& a, const cv::Mat& b) {
+  return a.size() == b.size() && a.type() == b.type() && cv::norm(a, b, cv::NORM_INF) == 0;
+}
+
+// A PNG written by hand, every row with filter `filter` (0-4), so that each filter type of the
+// spec is exercised (libpng's encoder picks its own). `pixels`: RGB, RGBA or grey, 8 bits.
+std::string HandPng(const cv::Mat& pixels, int filter, int interlace = 0) {
+  const int ch = pixels.channels(), colour = ch == 1 ? 0 : ch == 3 ? 2 : 6;
+  const size_t n = size_t(pixels.cols) * ch;
+  std::vector<unsigned char> raw;
+  std::vector<unsigned char> prior(n, 0);
+  for (int y = 0; y < pixels.rows; ++y) {
+    const unsigned char* row = pixels.ptr<unsigned char>(y);
+    raw.push_back(uint8_t(filter));
+    for (size_t i = 0; i < n; ++i) {
+      const int a = i >= size_t(ch) ? row[i - ch] : 0, b = prior[i], c = i >= size_t(ch) ? prior[i - ch] : 0;
+      int predict = 0;
+      if (filter == 1) predict = a;
+      if (filter == 2) predict = b;
+      if (filter == 3) predict = (a + b) / 2;
+      if (filter == 4) {
+        const int p = a + b - c, pa = std::abs(p - a), pb = std::abs(p - b), pc = std::abs(p - c);
+        predict = (pa <= pb && pa <= pc) ? a : (pb <= pc ? b : c);
+      }
+      raw.push_back(uint8_t(row[i] - predict));
+    }
+    prior.assign(row, row + n);
+  }
+  uLongf zsize = compressBound(raw.size());
+  std::vector<unsigned char> z(zsize);
+  EXPECT_EQ(compress2(z.data(), &zsize, raw.data(), raw.size(), 6), Z_OK);
+  z.resize(zsize);
+  std::string png = "\x89PNG\r\n\x1a\n";
+  auto chunk = [&png](const std::string& type, const std::string& data) {
+    const uint32_t len = uint32_t(data.size());
+    for (int s = 24; s >= 0; s -= 8) png.push_back(char((len >> s) & 0xFF));
+    const std::string body = type + data;
+    png += body;
+    const uint32_t crc = uint32_t(crc32(0, reinterpret_cast<const Bytef*>(body.data()), uInt(body.size())));
+    for (int s = 24; s >= 0; s -= 8) png.push_back(char((crc >> s) & 0xFF));
+  };
+  std::string ihdr;
+  for (uint32_t v : {uint32_t(pixels.cols), uint32_t(pixels.rows)})
+    for (int s = 24; s >= 0; s -= 8) ihdr.push_back(char((v >> s) & 0xFF));
+  ihdr += std::string{char(8), char(colour), char(0), char(0), char(interlace)};
+  chunk("IHDR", ihdr);
+  chunk("tEXt", std::string("Comment\0hand-made", 17));  // an ancillary chunk to skip
+  const size_t half = z.size() / 2;  // the data over two IDAT chunks
+  chunk("IDAT", std::string(z.begin(), z.begin() + half));
+  chunk("IDAT", std::string(z.begin() + half, z.end()));
+  chunk("IEND", "");
+  return png;
+}
+
+TEST(PngDecode, EveryFilterTypeAndColourTypeAsOpenCvDecodesIt) {
+  for (int ch : {1, 3, 4}) {
+    const cv::Mat pixels = Random(37, 23, CV_8UC(ch), 7u + ch);  // in the PNG's channel order
+    for (int filter = 0; filter <= 4; ++filter) {
+      SCOPED_TRACE("channels " + std::to_string(ch) + ", filter " + std::to_string(filter));
+      const std::string png = HandPng(pixels, filter);
+      const cv::Mat opencv = cv::imdecode(std::vector<uchar>(png.begin(), png.end()), cv::IMREAD_COLOR);
+      ASSERT_FALSE(opencv.empty()) << "the hand-made PNG is not valid";
+      cv::Mat expected;  // grey -> B = G = R; RGB(A) -> BGR, alpha dropped
+      cv::cvtColor(pixels, expected, ch == 1 ? cv::COLOR_GRAY2BGR : ch == 3 ? cv::COLOR_RGB2BGR : cv::COLOR_RGBA2BGR);
+      ASSERT_TRUE(Same(opencv, expected));
+      cv::Mat fast;
+      ASSERT_TRUE(DecodePngFast(png, &fast));
+      EXPECT_TRUE(Same(fast, expected));
+    }
+  }
+}
+
+TEST(PngDecode, OpenCvsOwnPngsAtEveryCompressionLevel) {
+  for (int ch : {1, 3, 4}) {
+    const cv::Mat img = Random(64, 40, CV_8UC(ch), 3u * ch);
+    for (int level : {0, 1, 6, 9}) {
+      std::vector<uchar> buf;
+      ASSERT_TRUE(cv::imencode(".png", img, buf, {cv::IMWRITE_PNG_COMPRESSION, level}));
+      cv::Mat fast;
+      ASSERT_TRUE(DecodePngFast(Bytes(buf), &fast)) << ch << " channels, level " << level;
+      EXPECT_TRUE(Same(fast, cv::imdecode(buf, cv::IMREAD_COLOR))) << ch << " channels, level " << level;
+    }
+  }
+}
+
+TEST(PngDecode, EveryCornellSampleImageAsOpenCvDecodesIt) {
+  int images = 0;
+  for (const auto& e : std::filesystem::directory_iterator(GRASPVS_SAMPLE_DIR)) {
+    if (e.path().extension() != ".png") continue;
+    std::ifstream in(e.path(), std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    cv::Mat fast;
+    ASSERT_TRUE(DecodePngFast(bytes, &fast)) << e.path();
+    ASSERT_TRUE(Same(fast, cv::imread(e.path().string(), cv::IMREAD_COLOR))) << e.path();
+    ++images;
+  }
+  EXPECT_GE(images, 85);
+}
+
+TEST(PngDecode, LeavesWhatItDoesNotTakeToOpenCv) {
+  const cv::Mat rgb = Random(16, 12, CV_8UC3, 11u);
+  cv::Mat out;
+  // 16 bits per sample: not taken, and DecodeImage still decodes it through OpenCV.
+  std::vector<uchar> buf16;
+  cv::Mat img16;
+  rgb.convertTo(img16, CV_16UC3, 257.0);
+  ASSERT_TRUE(cv::imencode(".png", img16, buf16));
+  EXPECT_FALSE(DecodePngFast(Bytes(buf16), &out));
+  EXPECT_TRUE(out.empty());
+  EXPECT_TRUE(Same(DecodeImage(Bytes(buf16), "16.png"), cv::imdecode(buf16, cv::IMREAD_COLOR)));
+  // Interlaced (Adam7): not taken.
+  EXPECT_FALSE(DecodePngFast(HandPng(rgb, 1, /*interlace=*/1), &out));
+  // A damaged byte in the image data: the CRC no longer matches, not taken; OpenCV refuses it.
+  std::string png = HandPng(rgb, 4);
+  const size_t idat = png.find("IDAT");
+  png[idat + 10] = char(png[idat + 10] ^ 0x40);
+  EXPECT_FALSE(DecodePngFast(png, &out));
+  EXPECT_THROW(DecodeImage(png, "damaged.png"), DataError);
+  // Cut short anywhere: never taken, never a crash.
+  const std::string good = HandPng(rgb, 2);
+  for (size_t cut = 0; cut < good.size(); cut += 7) EXPECT_FALSE(DecodePngFast(good.substr(0, cut), &out)) << cut;
+  EXPECT_TRUE(out.empty());
+  // Not a PNG at all.
+  EXPECT_FALSE(DecodePngFast("GIF89a", &out));
+}
+
+}  // namespace
+}  // namespace graspvs
