@@ -54,7 +54,7 @@ void RegisterBench(CLI::App& root) {
   static bool json = false;
   cmd->add_option("--checkpoint", checkpoint, "grasp checkpoint (default: untrained weights; same speed)");
   cmd->add_option("--vs-checkpoint", vs_checkpoint,
-                  "a VS checkpoint: of the VS models, only its own is timed, at its own size");
+                  "a VS checkpoint: its model is the one VS model timed, at its own size");
   cmd->add_flag("--one-view", one_view, "time the grasp network on one view, whatever test-time views the checkpoint asks for");
   cmd->add_option("--runs", runs, "timed runs per model (median reported)")->capture_default_str();
   cmd->add_option("--models", names, "models to time (grasp, vs1..vs4; VS at 640x360, untrained weights)")
@@ -67,7 +67,7 @@ void RegisterBench(CLI::App& root) {
   cmd->add_option("--decode", decode,
                   "time only image decoding: graspvs' decoder against OpenCV's imdecode on this file, in turn");
   cmd->add_flag("--json", json, "print one JSON object");
-  cmd->callback([] {
+  cmd->callback([cmd] {
     if (!decode.empty()) {
       if (runs < 1) throw OptionError("--runs must be at least 1, got " + std::to_string(runs));
       const nlohmann::json d = BenchDecode(decode, runs);
@@ -85,18 +85,25 @@ void RegisterBench(CLI::App& root) {
     auto report = [&](const std::string& name, double ms) {
       models[name] = {{"batch1_ms", ms}, {"fps", 1000.0 / ms}};
     };
+    // With --vs-checkpoint the VS model timed is the checkpoint's, at its own size, whatever VS
+    // names --models gives (an explicit other one is an error, not a silent skip).
+    const bool models_given = cmd->get_option("--models")->count() > 0;
+    bool vs_timed = false;
     for (const std::string& name : names) {
       if (name == "grasp") {
         GraspPredictor grasp =
             checkpoint.empty() ? GraspPredictor::Untrained() : GraspPredictor::FromCheckpoint(checkpoint);
         if (one_view) grasp.SetTestTime(TestTimeAugment{});
         report(name, grasp.MedianLatencyMs(runs));
-      } else if (!vs_checkpoint.empty()) {
-        VsPredictor vs = VsPredictor::FromCheckpoint(vs_checkpoint);
-        if (vs.name() != name) continue;  // --models lists it; the checkpoint is another model
-        report(name, vs.MedianLatencyMs(runs));
-      } else {
+      } else if (vs_checkpoint.empty()) {
         report(name, VsPredictor::Untrained(name).MedianLatencyMs(runs));  // throws on an unknown name
+      } else if (!vs_timed) {
+        VsPredictor vs = VsPredictor::FromCheckpoint(vs_checkpoint);
+        if (models_given && vs.name() != name)
+          throw OptionError("--models " + name + ": --vs-checkpoint " + vs_checkpoint + " holds a " + vs.name() +
+                            "; give --models " + vs.name() + " (or leave --models out)");
+        report(vs.name(), vs.MedianLatencyMs(runs));
+        vs_timed = true;
       }
     }
     nlohmann::json result = {{"threads", TorchThreads()}, {"cpu", CpuName()}, {"models", models}};

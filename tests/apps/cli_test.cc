@@ -423,6 +423,30 @@ TEST(Cli, ServoStreamGivesTheModelsVelocityPerFrame) {
                               " --video " + (t / "f000.png"));
   EXPECT_EQ(bad.exit_code, 1);
   EXPECT_NE(bad.err.find("none.png"), std::string::npos) << bad.err;
+  // bench times the checkpoint's model, the one VS model, and refuses to skip another in words.
+  const auto bench = RunGraspvs("--threads 1 -q bench --vs-checkpoint " + (t / "run") + " --runs 2 --train-steps 0 --json");
+  ASSERT_EQ(bench.exit_code, 0) << bench.err;
+  const auto models = nlohmann::json::parse(bench.out)["models"];
+  EXPECT_EQ(models.size(), 2u) << bench.out;  // grasp (untrained) and the checkpoint's vs1
+  EXPECT_GT(models["vs1"]["batch1_ms"].get<double>(), 0.0) << bench.out;
+  const auto wrong = RunGraspvs("-q bench --vs-checkpoint " + (t / "run") + " --models vs2 --runs 2 --train-steps 0");
+  EXPECT_EQ(wrong.exit_code, 1);
+  EXPECT_NE(wrong.err.find("holds a vs1; give --models vs1"), std::string::npos) << wrong.err;
+}
+
+TEST(Cli, BenchDecodeTimesGraspvsAndOpenCv) {
+  const auto r = RunGraspvs("-q bench --decode " + test::SampleDir() + "/pcd0100r.png --runs 3 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto d = nlohmann::json::parse(r.out)["decode"];
+  EXPECT_EQ(d["width"], 640);
+  EXPECT_EQ(d["height"], 480);
+  EXPECT_GT(d["graspvs_ms"].get<double>(), 0.0);
+  EXPECT_NEAR(d["ratio"].get<double>(), d["graspvs_ms"].get<double>() / d["opencv_ms"].get<double>(), 1e-12);
+  TempDir t;
+  t.Write("bad.png", "not a png");
+  const auto bad = RunGraspvs("-q bench --decode " + (t / "bad.png"));
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.err.find("bad.png"), std::string::npos) << bad.err;
 }
 
 TEST(Cli, ScoreRefusesAbsurdCoordinates) {
