@@ -1,4 +1,4 @@
-#include "graspvs/data/png_decode_internal.h"
+#include "graspvs/data/png_decode.h"
 
 #include <gtest/gtest.h>
 #include <zlib.h>

@@ -8,7 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "graspvs/common/error.h"
-#include "graspvs/data/png_decode_internal.h"
+#include "graspvs/data/png_decode.h"
 
 namespace graspvs {
 

@@ -1,4 +1,4 @@
-#include "graspvs/data/png_decode_internal.h"
+#include "graspvs/data/png_decode.h"
 
 #include <libdeflate.h>
 
@@ -64,7 +64,7 @@ bool DecodePngFast(const std::string& bytes, cv::Mat* bgr) {
   uint32_t width = 0, height = 0;
   int channels = 0;
   std::string idat;
-  bool ended = false;
+  bool ended = false, seen_idat = false, after_idat = false;
   for (size_t at = 8; !ended;) {
     if (at + 12 > size) return false;  // truncated
     const uint32_t length = Big32(b + at);
@@ -82,12 +82,15 @@ bool DecodePngFast(const std::string& bytes, cv::Mat* bgr) {
       channels = colour == 0 ? 1 : colour == 2 ? 3 : colour == 6 ? 4 : 0;
       if (channels == 0 || width == 0 || height == 0 || width > (1u << 24) || height > (1u << 24)) return false;
     } else if (name == "IDAT") {
+      if (after_idat) return false;  // IDAT chunks must be consecutive
+      seen_idat = true;
       idat.append(reinterpret_cast<const char*>(data), length);
     } else if (name == "IEND") {
       ended = true;
     } else if ((type[0] & 0x20) == 0 || name == "tRNS" || name == "eXIf") {
       return false;  // a critical chunk (PLTE, ...), transparency, orientation: OpenCV's to handle
     }
+    after_idat = seen_idat && name != "IDAT";
     at += 12 + size_t(length);
   }
   const size_t stride = size_t(width) * channels + 1;  // each row: its filter type, then pixels

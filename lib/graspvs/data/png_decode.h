@@ -1,7 +1,7 @@
 // A PNG decoder for the common case, 2-3x faster than OpenCV's: a 640x480 camera frame decodes in
 // ~3 ms instead of ~6.3 ms, most of which is zlib's inflate (libpng and libspng both use zlib);
 // here libdeflate inflates, then the rows are unfiltered. It is what `graspvs serve` spends most of
-// a grasp request on. Only DecodeImage (image_io.cc) calls it; it takes what it fully understands
+// a grasp request on. DecodeImage (image_io.h) calls it first; it takes what it fully understands
 // (8 bits, grey / RGB / RGBA, not interlaced, no palette or transparency chunk, every CRC right)
 // and returns false for everything else, which OpenCV then decodes (or refuses) as before.
 #pragma once
