@@ -30,9 +30,13 @@ CheckpointFile OpenCheckpoint(const std::string& path) {
 
 std::string CheckpointConfig(const std::string& path) {
   CheckpointFile f = OpenCheckpoint(path);
+  return CheckpointConfig(f);
+}
+
+std::string CheckpointConfig(CheckpointFile& file) {
   c10::IValue v;
-  if (!f.archive.try_read("config", v) || !v.isString())
-    throw Error(path + ": checkpoint holds no config");
+  if (!file.archive.try_read("config", v) || !v.isString())
+    throw Error(file.path + ": checkpoint holds no config");
   return v.toStringRef();
 }
 

@@ -28,8 +28,10 @@ CheckpointFile OpenCheckpoint(const std::string& path);
 // reader does not notice) are an error, not a model that predicts garbage.
 uint32_t WeightsCrc32(const torch::nn::Module& model);
 
-// The resolved config stored in a checkpoint (to rebuild its model).
+// The resolved config stored in a checkpoint (to rebuild its model). Readers that also load the
+// weights open the file once and pass it to both.
 std::string CheckpointConfig(const std::string& path);
+std::string CheckpointConfig(CheckpointFile& file);
 
 // Loads the model weights (nothing else). Throws Error naming the path when they do not fit.
 void LoadCheckpointWeights(const std::string& path, torch::nn::Module& model);

@@ -58,19 +58,16 @@ nlohmann::json Input(const std::string& name, int64_t h, int64_t w) {
   return {{"name", name}, {"shape", {1, 3, h, w}}};
 }
 
-nlohmann::json CheckpointInfo(const std::string& path) {
-  const CheckpointFile f = OpenCheckpoint(path);
-  return {{"path", path}, {"step", f.meta.step}, {"epoch", f.meta.epoch}};
-}
 
 }  // namespace
 
 ExportModel LoadExportModel(const std::string& path) {
-  const std::string yaml = CheckpointConfig(path);
+  CheckpointFile file = OpenCheckpoint(path);  // opened once: config, step and weights
+  const std::string yaml = CheckpointConfig(file);
   const Config cfg = Config::FromYaml(yaml, path + " (stored config)");
   ExportModel m;
   m.meta = {{"graspvs_version", GRASPVS_VERSION}, {"normalisation", Normalisation()}, {"config", yaml},
-            {"checkpoint", CheckpointInfo(path)}};
+            {"checkpoint", {{"path", path}, {"step", file.meta.step}, {"epoch", file.meta.epoch}}}};
   if (IsVsConfig(cfg)) {
     const VsTrainConfig v = ReadVsTrainConfig(cfg);
     m.kind = "vs";
@@ -100,7 +97,7 @@ ExportModel LoadExportModel(const std::string& path) {
   }
   m.meta["kind"] = m.kind;
   m.meta["model"] = m.name;
-  LoadCheckpointWeights(path, *m.module);
+  LoadCheckpointWeights(file, *m.module);
   m.module->eval();
   return m;
 }

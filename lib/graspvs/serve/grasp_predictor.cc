@@ -42,14 +42,15 @@ GraspPredictor PlainPredictor(GraspNet model, const CropOptions& crop, const Gra
 GraspPredictor GraspPredictor::FromCheckpoint(const std::string& path_or_run, bool fast) {
   const std::string path = ResolveCheckpoint(path_or_run);
   // The checkpoint's own config says how to rebuild the model.
-  const Config cfg = Config::FromYaml(CheckpointConfig(path), path + " (stored config)");
+  CheckpointFile file = OpenCheckpoint(path);
+  const Config cfg = Config::FromYaml(CheckpointConfig(file), path + " (stored config)");
   if (IsVsConfig(cfg))
     throw OptionError(path + ": a " + cfg.Get<std::string>("model.name") +
                       " checkpoint (a visual-servoing model), not a grasp CNN's: give it to servo or grasp-bench "
                       "as --vs-checkpoint (eval --run takes its run folder)");
   const GraspTrainConfig g = ReadGraspConfig(cfg);
   GraspNet model = GraspModels().Build(g.model.name, g.model);
-  LoadCheckpointWeights(path, *model);
+  LoadCheckpointWeights(file, *model);
   model->eval();
   GraspPredictor p = PlainPredictor(model, g.crop, g.codec);
   p.impl_->checkpoint = path;

@@ -10,12 +10,13 @@ namespace graspvs {
 
 VsPredictor VsPredictor::FromCheckpoint(const std::string& path_or_run, bool fast) {
   const std::string path = ResolveCheckpoint(path_or_run);
-  const Config cfg = Config::FromYaml(CheckpointConfig(path), path + " (stored config)");
+  CheckpointFile file = OpenCheckpoint(path);
+  const Config cfg = Config::FromYaml(CheckpointConfig(file), path + " (stored config)");
   if (!IsVsConfig(cfg))
     throw OptionError(path + ": a " + cfg.Get<std::string>("model.name") + " checkpoint, not a VS model's");
   const VsTrainConfig v = ReadVsTrainConfig(cfg);
   std::shared_ptr<VsNetImpl> model = VsModels().Build(v.model_name, v.model);
-  LoadCheckpointWeights(path, *model);
+  LoadCheckpointWeights(file, *model);
   VsPredictor p = MakeVsPredictor(model, v.model_name, v.model, fast, v.scale);
   p.impl_->checkpoint = path;
   return p;
