@@ -31,7 +31,7 @@ find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)  # CRC-32 of checkpoint weights
 find_package(PkgConfig REQUIRED)
-# PNG decoding 2-3x faster than OpenCV's (data/png_decode_internal.h): Debian's libdeflate-dev.
+# PNG decoding 2-3x faster than OpenCV's (data/png_decode.h): Debian's libdeflate-dev.
 pkg_check_modules(DEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 if(NOT GRASPVS_FUZZ)
   find_package(Torch REQUIRED)

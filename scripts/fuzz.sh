@@ -5,12 +5,12 @@
 # new inputs go to build-fuzz/corpus/TARGET. Prints the executions of each and stops at the
 # first finding (the crashing input is left in build-fuzz/).
 #
-#   scripts/fuzz.sh [TARGET|all] [SECONDS]      TARGET: rectangles labels scene_yaml config splits image checkpoint_meta
+#   scripts/fuzz.sh [TARGET|all] [SECONDS]      TARGET: rectangles labels scene_yaml config splits image checkpoint_meta png
 set -euo pipefail
 cd "$(dirname "$0")/.."
 which=${1:-all}
 seconds=${2:-60}
-targets=(rectangles labels scene_yaml config splits image checkpoint_meta)
+targets=(rectangles labels scene_yaml config splits image checkpoint_meta png)
 [[ $which != all ]] && targets=("$which")
 dir=build-fuzz
 cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++-14 -DGRASPVS_FUZZ=ON >/dev/null

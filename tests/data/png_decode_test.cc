@@ -148,6 +148,14 @@ TEST(PngDecode, LeavesWhatItDoesNotTakeToOpenCv) {
   const std::string good = HandPng(rgb, 2);
   for (size_t cut = 0; cut < good.size(); cut += 7) EXPECT_FALSE(DecodePngFast(good.substr(0, cut), &out)) << cut;
   EXPECT_TRUE(out.empty());
+  // A chunk type that is not four letters (found by fuzz_png: libpng refuses it, so must we).
+  std::string odd = HandPng(rgb, 0);
+  const size_t text = odd.find("tEXt");
+  odd.replace(text, 4, "x\x9c\x63p");
+  const uint32_t crc = uint32_t(crc32(0, reinterpret_cast<const Bytef*>(odd.data() + text), 4 + 17));  // tEXt holds 17 bytes
+  for (int s = 24, i = 0; s >= 0; s -= 8, ++i) odd[text + 4 + 17 + i] = char((crc >> s) & 0xFF);
+  EXPECT_FALSE(DecodePngFast(odd, &out));
+  EXPECT_THROW(DecodeImage(odd, "odd.png"), DataError);
   // Not a PNG at all.
   EXPECT_FALSE(DecodePngFast("GIF89a", &out));
 }

@@ -72,6 +72,8 @@ bool DecodePngFast(const std::string& bytes, cv::Mat* bgr) {
     const unsigned char* type = b + at + 4;
     const unsigned char* data = b + at + 8;
     if (libdeflate_crc32(0, type, length + 4) != Big32(data + length)) return false;
+    for (int i = 0; i < 4; ++i)  // a chunk type is four ASCII letters (libpng refuses others)
+      if (!((type[i] >= 'A' && type[i] <= 'Z') || (type[i] >= 'a' && type[i] <= 'z'))) return false;
     const std::string name(reinterpret_cast<const char*>(type), 4);
     if (at == 8) {  // IHDR first: 8-bit depth, grey (0), RGB (2) or RGBA (6), not interlaced
       if (name != "IHDR" || length != 13) return false;
