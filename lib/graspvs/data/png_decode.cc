@@ -31,28 +31,42 @@ int Paeth(int a, int b, int c) {
 }
 
 // Undoes the PNG filter of one row in place (PNG spec section 9); `prior` is the previous row,
-// already unfiltered (zeros for the first). False for an unknown filter type.
-bool Unfilter(int type, unsigned char* row, const unsigned char* prior, size_t n, size_t bpp) {
+// already unfiltered (zeros for the first); B bytes per pixel. The left pixel (a) and the upper
+// left (c) are carried in locals: reading them back from the row just written would chain every
+// byte through a store-to-load round trip (2x slower here). False for an unknown filter type.
+template <int B>
+bool Unfilter(int type, unsigned char* row, const unsigned char* prior, size_t n) {
+  int a[B] = {}, c[B] = {};
   switch (type) {
     case 0:
       return true;
     case 1:
-      for (size_t i = bpp; i < n; ++i) row[i] = uint8_t(row[i] + row[i - bpp]);
+      for (size_t i = 0; i < n; i += B)
+        for (int k = 0; k < B; ++k) a[k] = row[i + k] = uint8_t(row[i + k] + a[k]);
       return true;
     case 2:
       for (size_t i = 0; i < n; ++i) row[i] = uint8_t(row[i] + prior[i]);
       return true;
     case 3:
-      for (size_t i = 0; i < bpp; ++i) row[i] = uint8_t(row[i] + (prior[i] >> 1));
-      for (size_t i = bpp; i < n; ++i) row[i] = uint8_t(row[i] + ((row[i - bpp] + prior[i]) >> 1));
+      for (size_t i = 0; i < n; i += B)
+        for (int k = 0; k < B; ++k) a[k] = row[i + k] = uint8_t(row[i + k] + ((a[k] + prior[i + k]) >> 1));
       return true;
     case 4:
-      for (size_t i = 0; i < bpp; ++i) row[i] = uint8_t(row[i] + prior[i]);  // Paeth(0, b, 0) = b
-      for (size_t i = bpp; i < n; ++i) row[i] = uint8_t(row[i] + Paeth(row[i - bpp], prior[i], prior[i - bpp]));
+      for (size_t i = 0; i < n; i += B)
+        for (int k = 0; k < B; ++k) {
+          const int b = prior[i + k];
+          a[k] = row[i + k] = uint8_t(row[i + k] + Paeth(a[k], b, c[k]));
+          c[k] = b;
+        }
       return true;
     default:
       return false;
   }
+}
+
+bool Unfilter(int type, unsigned char* row, const unsigned char* prior, size_t n, int bpp) {
+  return bpp == 1 ? Unfilter<1>(type, row, prior, n) : bpp == 3 ? Unfilter<3>(type, row, prior, n)
+                                                                 : Unfilter<4>(type, row, prior, n);
 }
 
 }  // namespace
@@ -98,19 +112,19 @@ bool DecodePngFast(const std::string& bytes, cv::Mat* bgr) {
   const size_t stride = size_t(width) * channels + 1;  // each row: its filter type, then pixels
   const size_t total = stride * height;
   if (idat.empty() || total / height != stride || total > (size_t(1) << 34)) return false;
-  std::vector<unsigned char> raw(total);
+  const std::unique_ptr<unsigned char[]> raw(new unsigned char[total]);  // no zero fill: inflate writes it all
   size_t got = 0;
-  if (libdeflate_zlib_decompress(ThreadDecompressor(), idat.data(), idat.size(), raw.data(), total, &got) !=
+  if (libdeflate_zlib_decompress(ThreadDecompressor(), idat.data(), idat.size(), raw.get(), total, &got) !=
           LIBDEFLATE_SUCCESS ||
       got != total)
     return false;
   const std::vector<unsigned char> zeros(stride, 0);
   for (size_t y = 0; y < height; ++y) {
-    unsigned char* row = raw.data() + y * stride;
+    unsigned char* row = raw.get() + y * stride;
     const unsigned char* prior = y == 0 ? zeros.data() + 1 : row - stride + 1;
-    if (!Unfilter(row[0], row + 1, prior, stride - 1, size_t(channels))) return false;
+    if (!Unfilter(row[0], row + 1, prior, stride - 1, channels)) return false;
   }
-  const cv::Mat rows(int(height), int(width), CV_8UC(channels), raw.data() + 1, stride);
+  const cv::Mat rows(int(height), int(width), CV_8UC(channels), raw.get() + 1, stride);
   const int code = channels == 1 ? cv::COLOR_GRAY2BGR : channels == 3 ? cv::COLOR_RGB2BGR : cv::COLOR_RGBA2BGR;
   cv::cvtColor(rows, *bgr, code);
   return true;
