@@ -19,6 +19,10 @@ if(GRASPVS_FUZZ)
   set(GRASPVS_WITH_ONEDNN OFF)
   set(GRASPVS_BUILD_TESTS OFF)
 endif()
+# The ROS 1 node (apps/graspvs_ros, docs/ros.md): AUTO builds it when Debian's ROS 1 packages
+# are there, ON requires them, OFF leaves it out.
+set(GRASPVS_ROS AUTO CACHE STRING "Build the ROS 1 node graspvs_ros: AUTO (when Debian's ROS 1 packages are found), ON or OFF")
+set_property(CACHE GRASPVS_ROS PROPERTY STRINGS AUTO ON OFF)
 set(GRASPVS_SANITIZE "" CACHE STRING "Build instrumented: a -fsanitize list such as address,undefined (scripts/sanitize.sh)")
 
 # Every dependency is a Debian 12 package (scripts/setup.sh installs them).

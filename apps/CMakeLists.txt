@@ -26,3 +26,7 @@ install(TARGETS graspvs RUNTIME DESTINATION bin)  # with the library (lib/CMakeL
 add_executable(serve_load serve_load/main.cc)
 target_link_libraries(serve_load PRIVATE PkgConfig::HTTPLIB nlohmann_json::nlohmann_json Threads::Threads)
 set_target_properties(serve_load PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# The ROS 1 node (docs/ros.md): built when GRASPVS_ROS (AUTO, ON, OFF) asks and Debian's ROS 1
+# packages are there.
+add_subdirectory(graspvs_ros)

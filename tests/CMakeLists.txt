@@ -95,3 +95,18 @@ add_test(NAME Python.Twin
 set_tests_properties(Python.Twin PROPERTIES
   ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/python;GRASPVS_BINARY=$<TARGET_FILE:graspvs>;GRASPVS_REQUIRE_E2E=1;GRASPVS_TEST_CHECKPOINT=${_graspvs_twin_runs}/grasp;GRASPVS_TEST_VS_CHECKPOINT=${_graspvs_twin_runs}/vs"
   FIXTURES_REQUIRED python_twin TIMEOUT 600 LABELS python)
+
+# The ROS 1 node (apps/graspvs_ros, docs/ros.md), registered when it is built (GRASPVS_ROS): a real
+# roscore on a free port, the node through its launch file on the python_twin fixture's checkpoints,
+# Cornell photos published as sensor_msgs/Image and every result checked against `graspvs predict`
+# and `servo-stream` (x the gains), bad parameters and frames, then the end-to-end rate at 60 Hz for
+# 10 s (printed; docs/ros.md). Serial, so that the rate is the node's and not the suite's.
+if(TARGET graspvs_ros)
+  add_test(NAME Ros.NodeMatchesPredict
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/ros/node_test.py
+            --graspvs $<TARGET_FILE:graspvs> --node $<TARGET_FILE:graspvs_ros> --source ${PROJECT_SOURCE_DIR}
+            --sample ${PROJECT_SOURCE_DIR}/datasets/cornell-sample
+            --grasp ${_graspvs_twin_runs}/grasp --vs ${_graspvs_twin_runs}/vs)
+  set_tests_properties(Ros.NodeMatchesPredict PROPERTIES
+    FIXTURES_REQUIRED python_twin RUN_SERIAL TRUE TIMEOUT 300 LABELS ros)
+endif()
