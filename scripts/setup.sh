@@ -4,6 +4,9 @@
 # Cornell sample to datasets/cornell-sample, and builds Release into build/.
 #
 #   scripts/setup.sh            everything above
+#   GRASPVS_ROS=1               also Debian's ROS 1 packages, and a build that requires them: the
+#                               ROS node build/graspvs_ros and its test (docs/ros.md); GRASPVS_ROS=0
+#                               leaves the node out; unset: built if the packages are there
 #   GRASPVS_CORNELL_SAMPLE=DIR  use another copy of the sample (default: ../shared/data/cornell)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -24,6 +27,19 @@ packages=(
   clang-14 libclang-rt-14-dev        # scripts/fuzz.sh: libFuzzer with ASan and UBSan
   opencv-doc                         # its examples/data photos are VS scene textures
 )
+# The ROS 1 node (apps/graspvs_ros) and its test (tests/ros): only when asked for.
+case ${GRASPVS_ROS:-} in
+  1|ON|on)
+    ros_cmake=ON
+    packages+=(
+      libroscpp-dev libcv-bridge-dev libsensor-msgs-dev libgeometry-msgs-dev libstd-msgs-dev  # the node
+      python3-roslaunch rosout           # roscore and roslaunch (the launch file)
+      python3-rospy python3-rostopic python3-sensor-msgs python3-geometry-msgs python3-std-msgs  # its test
+    ) ;;
+  0|OFF|off) ros_cmake=OFF ;;
+  "") ros_cmake=AUTO ;;
+  *) echo "setup: GRASPVS_ROS must be 1 or 0, not '$GRASPVS_ROS'" >&2; exit 1 ;;
+esac
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "ok installed" || missing+=("$p")
@@ -60,7 +76,7 @@ if [[ ! -e datasets/cornell-sample || $(readlink -f datasets/cornell-sample) != 
   ln -sfn "$(readlink -f "$sample")" datasets/cornell-sample
 fi
 
-cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DGRASPVS_ROS=$ros_cmake >/dev/null
 if ! cmake --build build --parallel "$(nproc)" >build/build.log 2>&1; then
   grep -E -A5 'error|FAILED' build/build.log | head -60 >&2
   echo "setup: build failed; full log in build/build.log" >&2
