@@ -71,7 +71,7 @@ int main(int argc, char** argv) {
   try {
     const graspvs::ros_node::NodeParams params = graspvs::ros_node::ReadParams(private_nh);
     for (const std::string& name : graspvs::ros_node::UnknownParams(private_nh))
-      ROS_WARN("%s is not a graspvs_ros parameter: ignored (rosrun-style typo?)", name.c_str());
+      ROS_WARN("%s is not a graspvs_ros parameter: ignored (a typo?)", name.c_str());
     graspvs::SetMaxImagePixels(params.max_image_pixels);
     graspvs::InitThreads(params.threads);  // once, before any model work
     graspvs::ros_node::GraspvsNode node(nh, private_nh, params);
