@@ -1,8 +1,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <fstream>
-#include <iterator>
 #include <opencv2/imgcodecs.hpp>
 
 #include "commands.h"
@@ -19,8 +17,7 @@ namespace {
 // graspvs' decoder (data/image_io.h) against OpenCV's imdecode on one file's bytes, run after
 // run in turn so that both see the same machine load: median ms of each and their ratio.
 nlohmann::json BenchDecode(const std::string& path, int runs) {
-  std::ifstream in(path, std::ios::binary);
-  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string bytes = ReadImageBytes(path);
   const cv::Mat reference = DecodeImage(bytes, path);  // a clear error on a bad file
   const std::vector<uchar> buf(bytes.begin(), bytes.end());
   std::vector<double> ours, opencv;

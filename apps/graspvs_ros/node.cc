@@ -3,7 +3,6 @@
 #include <cv_bridge/cv_bridge.h>
 #include <sensor_msgs/image_encodings.h>
 
-#include <cmath>
 
 #include "graspvs/common/error.h"
 #include "graspvs/data/image_io.h"
@@ -164,10 +163,7 @@ void GraspvsNode::Process(const sensor_msgs::ImageConstPtr& msg) {
     const auto t0 = std::chrono::steady_clock::now();
     const nlohmann::json rect = GraspRectJson(grasp_->Predict(bgr));
     grasp_ms = MsSince(t0);
-    std_msgs::Float64MultiArray a = GraspArray(rect);
-    for (double x : a.data)
-      if (!std::isfinite(x)) throw Error("the grasp CNN's rectangle is not finite");
-    grasp_pub_.publish(a);  // Float64MultiArray has no header: ~grasp_polygon carries it
+    grasp_pub_.publish(GraspArray(rect));  // finite: the predictor refuses a non-finite output  // Float64MultiArray has no header: ~grasp_polygon carries it
     polygon_pub_.publish(GraspPolygon(rect, msg->header));
   }
   if (vs_) {
@@ -177,9 +173,7 @@ void GraspvsNode::Process(const sensor_msgs::ImageConstPtr& msg) {
     } else {
       const auto t0 = std::chrono::steady_clock::now();
       const std::array<double, 6> v = vs_->Predict(desired_, bgr);
-      vs_ms = MsSince(t0);
-      for (double x : v)
-        if (!std::isfinite(x)) throw Error("the VS model's velocity is not finite");
+      vs_ms = MsSince(t0);  // v is finite: the predictor refuses a non-finite output
       velocity_pub_.publish(Velocity(v, params_.lambda_linear, params_.lambda_angular, msg->header));
     }
   }

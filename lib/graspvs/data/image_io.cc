@@ -65,13 +65,15 @@ bool ImageHeaderSize(const std::string& b, int* width, int* height) {
   return false;
 }
 
-cv::Mat ReadImage(const std::string& path) {
+std::string ReadImageBytes(const std::string& path) {
   if (!std::filesystem::is_regular_file(path)) throw DataError(path + ": no such image file");
   std::ifstream in(path, std::ios::binary);
-  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (!in.good() && !in.eof()) throw DataError(path + ": cannot read the image");
-  return DecodeImage(bytes, path);
+  return bytes;
 }
+
+cv::Mat ReadImage(const std::string& path) { return DecodeImage(ReadImageBytes(path), path); }
 
 cv::Mat DecodeImage(const std::string& bytes, const std::string& path) {
   if (bytes.empty()) throw DataError(path + ": empty, not an image");

@@ -18,6 +18,8 @@ void SetMaxImagePixels(int64_t pixels);
 // too short to hold them.
 bool ImageHeaderSize(const std::string& bytes, int* width, int* height);
 
+// An image file's bytes, undecoded; DataError naming `path` when it is missing or unreadable.
+std::string ReadImageBytes(const std::string& path);
 // An 8-bit BGR image; DataError naming `path` when it is missing, not an image, or over the limit.
 cv::Mat ReadImage(const std::string& path);
 // The same for encoded bytes in memory (an HTTP body); `path` names them in errors.

@@ -58,7 +58,6 @@ nlohmann::json Input(const std::string& name, int64_t h, int64_t w) {
   return {{"name", name}, {"shape", {1, 3, h, w}}};
 }
 
-
 }  // namespace
 
 ExportModel LoadExportModel(const std::string& path) {
