@@ -1,5 +1,7 @@
 #include "graspvs/config/grasp_config.h"
 
+#include <utility>
+
 namespace graspvs {
 
 std::string EvalOptions::Validate() const {
@@ -19,6 +21,9 @@ std::string GraspTrainConfig::Validate() const {
   if (model.input_size != crop.out_size) return "model.input_size must equal crop.out_size";
   if (loss != "mse") return "train.loss must be mse for the grasp CNN (relative is for VS models)";
   if (target != "fixed" && target != "nearest") return "train.target must be fixed or nearest";
+  for (const auto& [key, w] : {std::pair<const char*, double>{"weight_position", weight_position},
+                                {"weight_size", weight_size}, {"weight_angle", weight_angle}})
+    if (!(w > 0 && w <= 1e6)) return std::string("train.") + key + " must be in (0, 1e6]";
   return eval.Validate();
 }
 
@@ -62,6 +67,9 @@ GraspTrainConfig ReadGraspConfig(const Config& c) {
   g.train = ReadTrainOptions(c);
   g.loss = c.Get<std::string>("train.loss");
   g.target = c.Get<std::string>("train.target");
+  g.weight_position = c.Get<double>("train.weight_position");
+  g.weight_size = c.Get<double>("train.weight_size");
+  g.weight_angle = c.Get<double>("train.weight_angle");
 
   g.eval.rule.max_angle_deg = c.Get<double>("eval.max_angle_deg");
   g.eval.rule.min_jaccard = c.Get<double>("eval.min_jaccard");

@@ -36,6 +36,8 @@ struct GraspTrainConfig {
   TrainOptions train;
   std::string loss = "mse";       // train.loss: the grasp CNN trains on mse only
   std::string target = "fixed";  // train.target: fixed | nearest
+  // train.weight_*: each output group's weight in the loss's mean over outputs (all 1: plain MSE).
+  double weight_position = 1, weight_size = 1, weight_angle = 1;
   EvalOptions eval;
   // Every part's Validate() in the order of the keys, then what ties parts together.
   std::string Validate() const;

@@ -31,6 +31,7 @@ class GraspTask : public TrainTask {
             const Splits& splits)
       : cfg_(cfg), ds_(ds), cache_(cache) {
     model_ = GraspModels().Build(cfg.model.name, cfg.model);
+    weights_ = GraspOutputWeights(cfg.model.Outputs(), cfg.weight_position, cfg.weight_size, cfg.weight_angle);
     train_index_ = BuildCropIndex(ds, ImageIndices(ds, splits.train), cfg.crop);
     val_index_ = BuildCropIndex(ds, ImageIndices(ds, splits.val), cfg.crop);
     if (train_index_.empty()) throw DataError(ds.root + ": the train split has no crop instance");
@@ -67,9 +68,12 @@ class GraspTask : public TrainTask {
     if (current_.max_targets > 0) {  // train.target nearest: the positive the net is closest to
       const torch::Tensor all = torch::from_blob(current_.all_targets.data(),
                                                  {current_.size, current_.max_targets, current_.dims});
-      *loss = NearestTargetLoss(pred, all);
+      *loss = NearestTargetLoss(pred, all, weights_);
     } else {
-      *loss = torch::mse_loss(pred, torch::from_blob(current_.targets.data(), {current_.size, current_.dims}));
+      const torch::Tensor target = torch::from_blob(current_.targets.data(), {current_.size, current_.dims});
+      // Weighted: the nearest of one positive is that positive (one loss serves both targets).
+      *loss = weights_.defined() ? NearestTargetLoss(pred, target.unsqueeze(1), weights_)
+                                 : torch::mse_loss(pred, target);
     }
     *batch_size = current_.size;
     return true;
@@ -93,6 +97,7 @@ class GraspTask : public TrainTask {
   const CornellDataset& ds_;
   const ImageCache& cache_;
   GraspNet model_{nullptr};
+  torch::Tensor weights_;  // train.weight_*; undefined: the plain MSE
   std::vector<CropInstance> train_index_, val_index_;
   std::unique_ptr<GraspBatchPrefetcher> prefetch_;
   GraspBatch current_;
