@@ -148,6 +148,15 @@ TEST(MatchGrasp, CornellRule) {
   const GraspMatch m = MatchGrasp(label, {wrong_angle, shifted});
   EXPECT_NEAR(m.best_jaccard, 30.0 / 50, 1e-12);
   EXPECT_TRUE(m.success);
+  // Why a miss missed: the nearest label centre over all labels (the wrong-angle one, 0 px away),
+  // the smallest angle difference (the shifted one, 0 deg).
+  EXPECT_NEAR(m.centre_px, 0, 1e-12);
+  EXPECT_NEAR(m.angle_deg, 0, 1e-9);
+  const GraspMatch far = MatchGrasp(ToCorners({103, 104, 40, 20, Deg(50)}), {wrong_angle, shifted});
+  EXPECT_NEAR(far.centre_px, 5, 1e-9);   // to (100, 100)
+  EXPECT_NEAR(far.angle_deg, 40, 1e-9);  // 50 against 90 and 0
+  EXPECT_FALSE(far.success);
+  EXPECT_DOUBLE_EQ(MatchGrasp(label, {}).centre_px, -1);
 }
 
 TEST(ToWindow, ShiftsAndScales) {

@@ -110,8 +110,13 @@ GraspMatch MatchGrasp(const Corners& pred, const std::vector<Corners>& labels,
                       const SuccessRule& rule) {
   GraspMatch m;
   const double pred_deg = AngleDeg(pred);
+  const GraspRect p = FromCorners(pred);
   for (const auto& label : labels) {
-    if (AngleDiffDeg(pred_deg, AngleDeg(label)) >= rule.max_angle_deg) continue;
+    const GraspRect l = FromCorners(label);
+    const double d = std::hypot(l.x - p.x, l.y - p.y), a = AngleDiffDeg(pred_deg, AngleDeg(label));
+    if (m.centre_px < 0 || d < m.centre_px) m.centre_px = d;
+    if (m.angle_deg < 0 || a < m.angle_deg) m.angle_deg = a;
+    if (a >= rule.max_angle_deg) continue;
     m.best_jaccard = std::max(m.best_jaccard, Jaccard(pred, label));
   }
   m.success = m.best_jaccard > rule.min_jaccard;

@@ -53,6 +53,10 @@ struct SuccessRule {
 struct GraspMatch {
   double best_jaccard = 0;  // largest Jaccard over labels within the angle limit; 0 if none
   bool success = false;     // best_jaccard > rule.min_jaccard
+  // Why a miss missed: the distance from the prediction's centre to the nearest label's centre
+  // (px), and the smallest angle difference to any label (deg); -1 without labels.
+  double centre_px = -1;
+  double angle_deg = -1;
 };
 
 GraspMatch MatchGrasp(const Corners& pred, const std::vector<Corners>& labels,

@@ -100,6 +100,7 @@ nlohmann::json ScoreFold(const GraspTrainConfig& g, const CornellDataset& ds, co
     correct += s.match.success;
     images.push_back({{"id", im.id}, {"object", im.object_id}, {"category", im.category},
                       {"success", s.match.success}, {"best_jaccard", s.match.best_jaccard},
+                      {"centre_px", s.match.centre_px}, {"angle_deg", s.match.angle_deg},
                       {"rect", {{"x", s.pred.x}, {"y", s.pred.y}, {"w", s.pred.w}, {"h", s.pred.h},
                                 {"theta_deg", s.pred.theta * 180.0 / M_PI}}}});
   }
