@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <map>
 #include <numeric>
 #include <opencv2/imgcodecs.hpp>
@@ -90,6 +91,24 @@ TEST(Crops, TargetsAreSeededAndIndependentOfTheSubset) {
   for (const auto& in : all)
     if (in.image == 0) ++hist[in.target];
   EXPECT_EQ(hist.size(), Sample().images[0].positives.size());
+}
+
+TEST(Crops, CentralPositiveIsNearestTheMeanCentreByHand) {
+  CornellImage im;
+  EXPECT_EQ(CentralPositive(im), -1);
+  // Centres (0, 0), (100, 0), (40, 0): mean (46.7, 0); the third is nearest.
+  for (double x : {0.0, 100.0, 40.0}) im.positives.push_back(ToCorners({x, 0, 20, 10, 0.3}));
+  EXPECT_EQ(CentralPositive(im), 2);
+  // On the real sample: the chosen one is at least as near the mean as every other positive.
+  for (const CornellImage& s : Sample().images) {
+    const int c = CentralPositive(s);
+    ASSERT_GE(c, 0) << s.id;
+    double mx = 0, my = 0;
+    for (const Corners& p : s.positives) mx += FromCorners(p).x / s.positives.size(), my += FromCorners(p).y / s.positives.size();
+    const GraspRect best = FromCorners(s.positives[c]);
+    for (const Corners& p : s.positives)
+      EXPECT_LE(std::hypot(best.x - mx, best.y - my), std::hypot(FromCorners(p).x - mx, FromCorners(p).y - my) + 1e-9);
+  }
 }
 
 TEST(Crops, CropIsTheResizedWindow) {

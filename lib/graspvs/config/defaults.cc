@@ -48,7 +48,8 @@ train:
   loss: mse                 # VS models: mse (the paper) | relative: each pair's squared error
   loss_floor: 0.3           # over |label|^2 + loss_floor^2 (labels in cm/s, deg/s)
   target: fixed             # grasp CNN: fixed (the paper: one positive drawn per instance, kept) |
-                            # nearest (the positive nearest the prediction: a min over the image's)
+                            # nearest (the positive nearest the prediction: a min over the image's) |
+                            # central (every crop of an image: its positive nearest their mean centre)
   weight_position: 1.0       # grasp CNN: each output's weight in the MSE (1, 1, 1: the paper's):
   weight_size: 1.0           # x, y; w, h; the angle's output(s). In codec units a 15 px miss of
   weight_angle: 1.0          # the centre costs about as much as a 3 deg turn (docs/training.md)

@@ -20,7 +20,8 @@ std::string GraspTrainConfig::Validate() const {
     if (!why.empty()) return why;
   if (model.input_size != crop.out_size) return "model.input_size must equal crop.out_size";
   if (loss != "mse") return "train.loss must be mse for the grasp CNN (relative is for VS models)";
-  if (target != "fixed" && target != "nearest") return "train.target must be fixed or nearest";
+  if (target != "fixed" && target != "nearest" && target != "central")
+    return "train.target must be fixed, nearest or central";
   for (const auto& [key, w] : {std::pair<const char*, double>{"weight_position", weight_position},
                                 {"weight_size", weight_size}, {"weight_angle", weight_angle}})
     if (!(w > 0 && w <= 1e6)) return std::string("train.") + key + " must be in (0, 1e6]";

@@ -101,4 +101,19 @@ std::vector<Corners> CropLabels(const CornellImage& image, const CropInstance& i
   return out;
 }
 
+int CentralPositive(const CornellImage& image) {
+  if (image.positives.empty()) return -1;
+  double mx = 0, my = 0;
+  std::vector<GraspRect> r;
+  for (const Corners& c : image.positives) {
+    r.push_back(FromCorners(c));
+    mx += r.back().x / image.positives.size();
+    my += r.back().y / image.positives.size();
+  }
+  int best = 0;
+  for (size_t k = 1; k < r.size(); ++k)
+    if (std::hypot(r[k].x - mx, r[k].y - my) < std::hypot(r[best].x - mx, r[best].y - my)) best = static_cast<int>(k);
+  return best;
+}
+
 }  // namespace graspvs

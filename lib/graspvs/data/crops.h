@@ -49,6 +49,10 @@ OffsetRange FeasibleOffsets(const CornellImage& image, const CropOptions& option
 std::vector<CropInstance> BuildCropIndex(const CornellDataset& ds,
                                          const std::vector<int>& image_indices,
                                          const CropOptions& options);
+// The positive whose centre is nearest the mean of the image's positives' centres (the first on a
+// tie): train.target central trains every crop of the image toward it, so the same physical grasp
+// is the target under every crop, turn and mirror. -1 without positives.
+int CentralPositive(const CornellImage& image);
 // Instances per image for the given images (same order), without building the index.
 std::vector<int> CountCrops(const CornellDataset& ds, const std::vector<int>& image_indices,
                             const CropOptions& options);

@@ -34,6 +34,8 @@ class GraspTask : public TrainTask {
     weights_ = GraspOutputWeights(cfg.model.Outputs(), cfg.weight_position, cfg.weight_size, cfg.weight_angle);
     train_index_ = BuildCropIndex(ds, ImageIndices(ds, splits.train), cfg.crop);
     val_index_ = BuildCropIndex(ds, ImageIndices(ds, splits.val), cfg.crop);
+    if (cfg.target == "central")
+      for (CropInstance& in : train_index_) in.target = CentralPositive(ds.images[in.image]);
     if (train_index_.empty()) throw DataError(ds.root + ": the train split has no crop instance");
     spdlog::info("train: {} images, {} instances; val: {} images, {} instances",
                  splits.train.size(), train_index_.size(), splits.val.size(), val_index_.size());
