@@ -54,6 +54,10 @@ target_link_libraries(graspvs_core
 target_compile_definitions(graspvs_core PUBLIC GRASPVS_VERSION="${PROJECT_VERSION}")
 target_compile_features(graspvs_core PUBLIC cxx_std_17)  # for what links it, installed too
 add_dependencies(graspvs_core check_layers)
+if(GRASPVS_SANITIZE)
+  # An instrumented library needs the sanitizer runtimes in whatever links it, installed too.
+  target_link_options(graspvs_core INTERFACE -fsanitize=${GRASPVS_SANITIZE})
+endif()
 
 if(GRASPVS_FUZZ)
   return()  # the fuzz build: the torch-free library alone
