@@ -54,6 +54,7 @@ add_executable(graspvs_torch_tests
   train/vs_train_test.cc
   train/cv_test.cc
   train/grasp_loss_test.cc
+  train/hypotheses_test.cc
   eval/grasp_eval_test.cc
   train/hooks_test.cc
   serve/grasp_engine_test.cc
@@ -93,7 +94,7 @@ set_tests_properties(Python.TwinCheckpoints PROPERTIES FIXTURES_SETUP python_twi
 add_test(NAME Python.Twin
   COMMAND /usr/bin/python3 -m unittest discover -s ${PROJECT_SOURCE_DIR}/python/tests -p "test_*.py")
 set_tests_properties(Python.Twin PROPERTIES
-  ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/python;GRASPVS_BINARY=$<TARGET_FILE:graspvs>;GRASPVS_REQUIRE_E2E=1;GRASPVS_TEST_CHECKPOINT=${_graspvs_twin_runs}/grasp;GRASPVS_TEST_VS_CHECKPOINT=${_graspvs_twin_runs}/vs"
+  ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/python;GRASPVS_BINARY=$<TARGET_FILE:graspvs>;GRASPVS_REQUIRE_E2E=1;GRASPVS_TEST_CHECKPOINT=${_graspvs_twin_runs}/grasp;GRASPVS_TEST_HYPOTHESES_CHECKPOINT=${_graspvs_twin_runs}/grasp_h3;GRASPVS_TEST_VS_CHECKPOINT=${_graspvs_twin_runs}/vs"
   FIXTURES_REQUIRED python_twin TIMEOUT 600 LABELS python)
 
 # The ROS 1 node (apps/graspvs_ros, docs/ros.md), registered when it is built (GRASPVS_ROS): a real

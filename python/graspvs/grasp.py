@@ -178,7 +178,7 @@ def rect_json(r: GraspRect) -> Dict[str, Any]:
             "corners": [[q[0], q[1]] for q in to_corners(r)]}
 
 
-def _settings(meta: Mapping[str, Any]) -> Tuple[int, int, int, str, float, int, bool]:
+def _settings(meta: Mapping[str, Any]) -> Tuple[int, int, int, str, float, int, bool, int]:
     if meta.get("kind", "grasp") != "grasp" or meta.get("model") not in ("grasp_cnn",):
         raise ValueError("a %s model (%s), not a grasp CNN" % (meta.get("kind"), meta.get("model")))
     win = meta.get("window") or {}
@@ -188,12 +188,26 @@ def _settings(meta: Mapping[str, Any]) -> Tuple[int, int, int, str, float, int, 
     out_size = int(win.get("out_size", opts.get("input_size", 224)))
     return (int(win.get("window", 320)), out_size, int(win.get("short_side", CORNELL_SHORT_SIDE)),
             str(out.get("angle", opts.get("angle", "theta"))), float(out.get("codec_size", out_size)),
-            int(pred.get("rotations", 1)), bool(pred.get("mirror", False)))
+            int(pred.get("rotations", 1)), bool(pred.get("mirror", False)),
+            int(out.get("hypotheses", opts.get("hypotheses", 1))))
 
 
-def predict_inputs(model: torch.nn.Module, inputs: torch.Tensor, angle: str, codec_size: float) -> List[GraspRect]:
+def best(v: Sequence[float], angle: str = "theta", hypotheses: int = 1) -> Sequence[float]:
+    """GraspTargetCodec::Best: one input's outputs -> the top-scored rectangle's values (K rectangles,
+    then K scores; the first on a tie); the outputs themselves when K is 1."""
+    d = 6 if angle == "sincos" else 5
+    if hypotheses == 1:
+        return v
+    scores = v[hypotheses * d:hypotheses * (d + 1)]
+    k = max(range(hypotheses), key=lambda i: (scores[i], -i))
+    return v[k * d:(k + 1) * d]
+
+
+def predict_inputs(model: torch.nn.Module, inputs: torch.Tensor, angle: str, codec_size: float,
+                   hypotheses: int = 1) -> List[GraspRect]:
     """GraspPredictor::PredictInputs: the network on [n, 3, S, S] inputs, each output decoded."""
-    dims = 6 if angle == "sincos" else 5
+    d = 6 if angle == "sincos" else 5
+    dims = d if hypotheses == 1 else hypotheses * (d + 1)
     with torch.no_grad():
         out = model(inputs)
     out = out.detach().to(torch.float32).contiguous()
@@ -201,22 +215,22 @@ def predict_inputs(model: torch.nn.Module, inputs: torch.Tensor, angle: str, cod
         raise ValueError("grasp network: %s outputs, its codec reads %d" % (list(out.shape), dims))
     if not bool(torch.isfinite(out).all()):
         raise ValueError("grasp network: the network's output is not finite for this input")
-    return [decode(row, angle, codec_size) for row in out.numpy().tolist()]
+    return [decode(best(row, angle, hypotheses), angle, codec_size) for row in out.numpy().tolist()]
 
 
 def predict_rect(model: torch.nn.Module, meta: Mapping[str, Any], bgr: np.ndarray) -> GraspRect:
     """GraspPredictor::Predict: one image of any size (8-bit BGR) -> the rectangle in its pixels
     (the mean over the test-time views when meta["predict"] asks for them)."""
-    window, out_size, short_side, angle, codec_size, rotations, mirror = _settings(meta)
+    window, out_size, short_side, angle, codec_size, rotations, mirror, hypotheses = _settings(meta)
     if bgr is None or not isinstance(bgr, np.ndarray) or bgr.dtype != np.uint8 or bgr.ndim != 3 or bgr.shape[2] != 3:
         raise ValueError("expected an 8-bit colour image")
     w = centred_window(bgr.shape[1], bgr.shape[0], window, short_side)
     win = cut_window(bgr, w, out_size)
     if rotations * (2 if mirror else 1) == 1:
-        r = predict_inputs(model, inputs_tensor([image_to_input(win)]), angle, codec_size)[0]
+        r = predict_inputs(model, inputs_tensor([image_to_input(win)]), angle, codec_size, hypotheses)[0]
         return window_to_image(r, w, out_size)
     views, maps = test_time_views(win, rotations, mirror)
-    rects = predict_inputs(model, inputs_tensor([image_to_input(v) for v in views]), angle, codec_size)
+    rects = predict_inputs(model, inputs_tensor([image_to_input(v) for v in views]), angle, codec_size, hypotheses)
     return window_to_image(merge_test_time_views(rects, maps), w, out_size)
 
 

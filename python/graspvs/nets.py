@@ -97,17 +97,21 @@ class RegressionHead(nn.Module):
 
 
 class GraspNet(nn.Module):
-    """grasp_net.h: the paper's grasp CNN. [B, 3, S, S] -> [B, 5] (theta) or [B, 6] (sincos)."""
+    """grasp_net.h: the paper's grasp CNN. [B, 3, S, S] -> [B, 5] (theta) or [B, 6] (sincos); with
+    hypotheses K > 1, [B, K * (D + 1)]: K rectangles, then K scores (grasp_codec.h)."""
 
-    def __init__(self, input_size: int = 224, dropout: float = 0.5, angle: str = "theta"):
+    def __init__(self, input_size: int = 224, dropout: float = 0.5, angle: str = "theta", hypotheses: int = 1):
         super().__init__()
         if angle not in ("theta", "sincos"):
             raise ValueError("angle must be theta or sincos, got %r" % (angle,))
+        if not 1 <= hypotheses <= 16:
+            raise ValueError("model.hypotheses must be in [1, 16]")
         self.trunk = ConvTrunk(3, False, True)
         s = self.trunk.output_side(input_size)  # 224 -> 6
         if s < 1:
             raise ValueError("input_size %d leaves no features (it must be >= 64)" % input_size)
-        self.head = RegressionHead(128 * s * s, 6 if angle == "sincos" else 5, dropout)
+        d = 6 if angle == "sincos" else 5
+        self.head = RegressionHead(128 * s * s, d if hypotheses == 1 else hypotheses * (d + 1), dropout)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         return self.head(torch.flatten(self.trunk(x), 1))
@@ -247,7 +251,7 @@ class Vs4(nn.Module):
 VS_CLASSES = {"vs1": Vs1, "vs2": Vs2, "vs3": Vs3, "vs4": Vs4}
 
 _VS_KEYS = ("width", "height", "dropout", "corr_max_displacement", "corr_stride")
-_GRASP_KEYS = ("input_size", "dropout", "angle")
+_GRASP_KEYS = ("input_size", "dropout", "angle", "hypotheses")
 
 
 def build_model(name: str, options: Mapping[str, Any] = None) -> nn.Module:
@@ -255,7 +259,8 @@ def build_model(name: str, options: Mapping[str, Any] = None) -> nn.Module:
     options = dict(options or {})
     if name in GRASP_MODELS:
         kw = {k: options[k] for k in _GRASP_KEYS if k in options}
-        return GraspNet(int(kw.get("input_size", 224)), float(kw.get("dropout", 0.5)), str(kw.get("angle", "theta")))
+        return GraspNet(int(kw.get("input_size", 224)), float(kw.get("dropout", 0.5)), str(kw.get("angle", "theta")),
+                        int(kw.get("hypotheses", 1)))
     if name in VS_CLASSES:
         kw = {k: options[k] for k in _VS_KEYS if k in options}
         for k in ("width", "height", "corr_max_displacement", "corr_stride"):

@@ -7,7 +7,8 @@ corners against hand-computed numbers; the networks' parameter counts against `g
 weights files round-trip; check_exports.py on files made here. The end-to-end tests compare
 `python -m graspvs.predict --json` with `graspvs predict --json` on the same checkpoint through
 `graspvs export --format weights`: they need GRASPVS_BINARY (the graspvs executable) and
-GRASPVS_TEST_CHECKPOINT (a grasp checkpoint or run folder; GRASPVS_TEST_VS_CHECKPOINT for the VS
+GRASPVS_TEST_CHECKPOINT (a grasp checkpoint or run folder; GRASPVS_TEST_HYPOTHESES_CHECKPOINT one with
+model.hypotheses 3; GRASPVS_TEST_VS_CHECKPOINT for the VS
 one) and are skipped without them, unless GRASPVS_REQUIRE_E2E=1, when they fail (ctest sets it, with
 the checkpoints of its fixture tests/python/make_checkpoints.sh).
 """
@@ -161,6 +162,14 @@ class GeometryTest(unittest.TestCase):
         with self.assertRaises(ValueError):
             grasp.decode([0] * 6, "degrees", 224)
 
+    def test_best_is_the_top_scored_rectangle(self):
+        d = 6  # sincos: K = 3 rectangles of 6, then 3 scores
+        v = [float(i) for i in range(3 * d)] + [0.1, 2.0, -1.0]
+        self.assertEqual(list(grasp.best(v, "sincos", 3)), v[d:2 * d])
+        v[-3:] = [0.5, 0.5, 0.2]  # a tie: the first
+        self.assertEqual(list(grasp.best(v, "sincos", 3)), v[0:d])
+        self.assertEqual(list(grasp.best([1.0, 2, 3, 4, 5], "theta", 1)), [1.0, 2, 3, 4, 5])
+
     def test_rect_json(self):
         j = grasp.rect_json(GraspRect(10.0, 20.0, 4.0, 2.0, math.pi / 2))
         self.assertEqual(sorted(j), ["corners", "h", "theta_deg", "w", "x", "y"])
@@ -255,8 +264,8 @@ class NetsTest(unittest.TestCase):
 
     def test_output_shapes_and_script(self):
         x = torch.rand(2, 3, 224, 224) * 2 - 1
-        for angle, dims in (("theta", 5), ("sincos", 6)):
-            m = _randomise(nets.GraspNet(angle=angle))
+        for angle, k, dims in (("theta", 1, 5), ("sincos", 1, 6), ("sincos", 4, 28)):
+            m = _randomise(nets.GraspNet(angle=angle, hypotheses=k))
             with torch.no_grad():
                 y = m(x)
                 self.assertEqual(tuple(y.shape), (2, dims))
@@ -520,12 +529,19 @@ class EndToEndTest(unittest.TestCase):
         self.assertEqual(p.returncode, 0, p.stderr)
 
     def test_predict_matches_graspvs(self):
-        binary, checkpoint = self._require("GRASPVS_TEST_CHECKPOINT", _env("GRASPVS_REQUIRE_E2E") == "1")
+        self._predict_matches_graspvs("GRASPVS_TEST_CHECKPOINT")
+
+    def test_predict_with_hypotheses_matches_graspvs(self):
+        self._predict_matches_graspvs("GRASPVS_TEST_HYPOTHESES_CHECKPOINT", hypotheses=3)
+
+    def _predict_matches_graspvs(self, checkpoint_var, hypotheses=1):
+        binary, checkpoint = self._require(checkpoint_var, _env("GRASPVS_REQUIRE_E2E") == "1")
         with tempfile.TemporaryDirectory() as tmp:
             w = os.path.join(tmp, "grasp.weights.pt")
             self._export(binary, checkpoint, w)
             model, meta = weights.load(w)
             self.assertEqual(meta["kind"], "grasp")
+            self.assertEqual(meta["output"]["hypotheses"], hypotheses)
             self.assertEqual(meta["normalisation"]["channels"], "RGB")
             self.assertAlmostEqual(meta["normalisation"]["scale"] * 127.5, 1.0, places=12)
             src = cv2.imread(SAMPLE_IMAGE) if os.path.isfile(SAMPLE_IMAGE) else \

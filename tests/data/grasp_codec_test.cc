@@ -27,6 +27,31 @@ TEST(GraspCodec, EncodesIntoUnitRangesAndDecodesBack) {
   EXPECT_NEAR(back.theta, r.theta, 1e-6);
 }
 
+TEST(GraspCodec, HypothesesAreKRectanglesThenKScoresAndTheTopScoreAnswers) {
+  GraspTargetCodec one{224, GraspAngle::kSinCos};
+  EXPECT_EQ(one.Outputs(), 6);
+  const float single[6] = {0.f, 0.f, 0.2f, 0.1f, 1.f, 0.f};
+  EXPECT_EQ(one.Best(single), 0);
+  GraspTargetCodec three{224, GraspAngle::kSinCos, 3};
+  EXPECT_EQ(three.Dims(), 6);
+  EXPECT_EQ(three.Outputs(), 21);
+  // Rectangles centred at x' = -0.5, 0, 0.5; scores 0.1, 2, 2 (a tie: the first wins).
+  float v[21] = {};
+  for (int k = 0; k < 3; ++k) {
+    v[6 * k] = -0.5f + 0.5f * k;
+    v[6 * k + 2] = 0.2f;
+    v[6 * k + 3] = 0.1f;
+    v[6 * k + 4] = 1.f;
+  }
+  v[18] = 0.1f, v[19] = 2.f, v[20] = 2.f;
+  EXPECT_EQ(three.Best(v), 1);
+  EXPECT_NEAR(three.DecodeBest(v).x, 112, 1e-4);
+  v[20] = 3.f;
+  EXPECT_EQ(three.Best(v), 2);
+  EXPECT_NEAR(three.DecodeBest(v).x, 168, 1e-4);
+  EXPECT_NEAR(three.DecodeBest(v).w, 22.4, 1e-4);
+}
+
 TEST(GraspCodec, WrapsTheHalfTurn) {
   EXPECT_NEAR(WrapHalfTurn(kPi), 0, 1e-12);
   EXPECT_NEAR(WrapHalfTurn(0.75 * kPi), -0.25 * kPi, 1e-12);

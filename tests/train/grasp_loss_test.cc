@@ -1,7 +1,11 @@
 #include "graspvs/train/grasp_loss.h"
 
 #include <gtest/gtest.h>
+
+#include <cmath>
 #include <torch/torch.h>
+
+#include "graspvs/data/grasp_codec.h"
 
 namespace graspvs {
 namespace {
@@ -24,6 +28,61 @@ TEST(GraspLoss, NearestTargetIsTheMinOverPositivesByHand) {
   EXPECT_FLOAT_EQ(p.grad()[1][0].item<float>(), 2 * (1.f - 2.f) / 2 / 2);  // d/dp of mean over D and B
   EXPECT_FLOAT_EQ(p.grad()[0][0].item<float>(), 0.f);
   EXPECT_THROW(NearestTargetLoss(pred, pred), c10::Error);
+}
+
+TEST(GraspLoss, HypothesesLossIsTheWinnersCostPlusTheRelaxedMeanPlusTheScoresCrossEntropy) {
+  // B = 1, K = 2, D = 2, P = 2. Rectangle 0 = (0, 0), rectangle 1 = (3, 3); positives (1, 1) and
+  // (3, 4). Costs: rect 0: min(1, (9 + 16) / 2) = 1; rect 1: min((4 + 4) / 2, (0 + 1) / 2) = 0.5.
+  // Winner: 1. Scores (0, 0): cross-entropy ln 2.
+  const torch::Tensor pred = torch::tensor({{0.f, 0.f, 3.f, 3.f, 0.f, 0.f}});
+  const torch::Tensor all = torch::tensor({{{1.f, 1.f}, {3.f, 4.f}}});
+  const double relax = 0.1, score_weight = 0.5;
+  EXPECT_NEAR(HypothesesLoss(pred, all, 2, relax, score_weight).item<float>(),
+              0.5 + relax * (1 + 0.5) / 2 + score_weight * std::log(2.0), 1e-6);
+  // Scores that already pick the winner cost (almost) nothing.
+  const torch::Tensor sure = torch::tensor({{0.f, 0.f, 3.f, 3.f, -20.f, 20.f}});
+  EXPECT_NEAR(HypothesesLoss(sure, all, 2, 0, 1).item<float>(), 0.5, 1e-6);
+  // Gradients: the winner is pulled toward its nearest positive, the loser only by relax.
+  const torch::Tensor p = pred.clone().requires_grad_(true);
+  HypothesesLoss(p, all, 2, relax, score_weight).backward();
+  EXPECT_NEAR(p.grad()[0][2].item<float>(), (1 + relax / 2) * 2 * (3 - 3) / 2, 1e-6);
+  EXPECT_NEAR(p.grad()[0][3].item<float>(), (1 + relax / 2) * 2 * (3 - 4) / 2, 1e-6);
+  EXPECT_NEAR(p.grad()[0][0].item<float>(), relax / 2 * 2 * (0 - 1) / 2, 1e-6);
+  EXPECT_NEAR(p.grad()[0][5].item<float>(), score_weight * (0.5 - 1), 1e-6);  // softmax - one-hot
+  EXPECT_THROW(HypothesesLoss(pred, all, 3, relax, score_weight), c10::Error);
+  EXPECT_THROW(HypothesesLoss(pred, all, 1, relax, score_weight), c10::Error);
+}
+
+TEST(GraspLoss, HypothesesCellLossTrainsEachCellTowardItsOwnPositivesByHand) {
+  // B = 1, K = 4 (a 2 x 2 grid, row-major), D = 2. Positives (-0.5, -0.5) in cell 0, (0.5, 0.6)
+  // and (0.6, 0.4) in cell 3. Rectangle 0 = (-0.5, -0.3): cost (0 + 0.04) / 2 = 0.02; rectangle
+  // 3 = (0.5, 0.5): min((0 + 0.01) / 2, (0.01 + 0.01) / 2) = 0.005; cells 1 and 2 hold none.
+  // Scores 0: each cell's cross-entropy ln 2.
+  const torch::Tensor all = torch::tensor({{{-0.5f, -0.5f}, {0.5f, 0.6f}, {0.6f, 0.4f}}});
+  const torch::Tensor pred =
+      torch::tensor({{-0.5f, -0.3f, 9.f, -9.f, -9.f, 9.f, 0.5f, 0.5f, 0.f, 0.f, 0.f, 0.f}});
+  const double score_weight = 0.5;
+  EXPECT_NEAR(HypothesesCellLoss(pred, all, 4, score_weight).item<float>(),
+              (0.02 + 0.005) / 2 + score_weight * std::log(2.0), 1e-6);
+  // Scores that say "cells 0 and 3" cost (almost) nothing beyond the rectangles.
+  const torch::Tensor sure =
+      torch::tensor({{-0.5f, -0.3f, 9.f, -9.f, -9.f, 9.f, 0.5f, 0.5f, 30.f, -30.f, -30.f, 30.f}});
+  EXPECT_NEAR(HypothesesCellLoss(sure, all, 4, 1).item<float>(), 0.0125, 1e-6);
+  // Gradients: a cell's rectangle moves toward its own nearest positive; empty cells not at all.
+  const torch::Tensor p = pred.clone().requires_grad_(true);
+  HypothesesCellLoss(p, all, 4, score_weight).backward();
+  EXPECT_NEAR(p.grad()[0][1].item<float>(), 0.5 * 2 * (-0.3 + 0.5) / 2, 1e-6);  // rect 0, y
+  EXPECT_NEAR(p.grad()[0][7].item<float>(), 0.5 * 2 * (0.5 - 0.6) / 2, 1e-6);   // rect 3, y
+  for (int j = 2; j < 6; ++j) EXPECT_EQ(p.grad()[0][j].item<float>(), 0.f) << j;
+  // A positive on the border (x = 1) belongs to the last column, not outside the grid.
+  const torch::Tensor edge = torch::tensor({{{1.f, -1.f}}});
+  const torch::Tensor q = torch::zeros({1, 12}).requires_grad_(true);
+  HypothesesCellLoss(q, edge, 4, 1).backward();
+  EXPECT_NE(q.grad()[0][2].item<float>(), 0.f);  // cell 1 = (column 1, row 0)
+  EXPECT_THROW(HypothesesCellLoss(pred, all, 3, 1), c10::Error);  // not a square
+  EXPECT_EQ(HypothesesGrid(16), 4);
+  EXPECT_EQ(HypothesesGrid(8), 0);
+  EXPECT_EQ(HypothesesGrid(1), 0);
 }
 
 TEST(GraspLoss, OutputWeightsScaleEachGroupAndPickTheNearestByTheWeightedDistance) {

@@ -23,6 +23,7 @@ model:
   name: grasp_cnn           # grasp_cnn | vs1 | vs2 | vs3 | vs4 (a VS model trains on a VS dataset)
   dropout: 0.5
   angle: theta              # grasp CNN: theta (the paper's 5 outputs) | sincos (cos 2t, sin 2t: 6)
+  hypotheses: 1             # grasp CNN: 1 (the paper's one rectangle) | K: K rectangles with a score each
   width: 640                # VS models: input size; views are resized to it (INTER_AREA)
   height: 360
   linear_scale: 100         # VS network output per m/s of the label: outputs in cm/s
@@ -53,6 +54,10 @@ train:
   weight_position: 1.0       # grasp CNN: each output's weight in the MSE (1, 1, 1: the paper's):
   weight_size: 1.0           # x, y; w, h; the angle's output(s). In codec units a 15 px miss of
   weight_angle: 1.0          # the centre costs about as much as a 3 deg turn (docs/training.md)
+  hypothesis_relax: 0.05     # model.hypotheses > 1: the losers' share of the rectangle loss
+  hypothesis_score_weight: 0.05  # and the weight of the scores' cross-entropy (toward the winner)
+  hypothesis_assign: winner  # winner (the cheapest rectangle trains) | cell (K = G x G: rectangle k
+                             # answers for the grasps centred in cell k of a grid over the input)
 augment:                    # grasp CNN training crops (data/augment.h); these values: off (the paper)
   rotation_deg: 0           # rotation uniform in [-r, r] deg (180: any angle)
   scale_min: 1.0            # content scale uniform in [scale_min, scale_max]

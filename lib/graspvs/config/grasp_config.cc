@@ -25,6 +25,13 @@ std::string GraspTrainConfig::Validate() const {
   for (const auto& [key, w] : {std::pair<const char*, double>{"weight_position", weight_position},
                                 {"weight_size", weight_size}, {"weight_angle", weight_angle}})
     if (!(w > 0 && w <= 1e6)) return std::string("train.") + key + " must be in (0, 1e6]";
+  if (!(hypothesis_relax >= 0 && hypothesis_relax < 1)) return "train.hypothesis_relax must be in [0, 1)";
+  if (!(hypothesis_score_weight > 0 && hypothesis_score_weight <= 100))
+    return "train.hypothesis_score_weight must be in (0, 100]";
+  if (hypothesis_assign != "winner" && hypothesis_assign != "cell") return "train.hypothesis_assign must be winner or cell";
+  if (hypothesis_assign == "cell" && model.hypotheses > 1 && HypothesesGrid(model.hypotheses) == 0)
+    return "train.hypothesis_assign cell needs model.hypotheses a square (4, 9 or 16), not " +
+           std::to_string(model.hypotheses);
   return eval.Validate();
 }
 
@@ -52,6 +59,7 @@ GraspTrainConfig ReadGraspConfig(const Config& c) {
   g.model.dropout = c.Get<double>("model.dropout");
   g.model.input_size = g.crop.out_size;
   g.model.angle = c.Get<std::string>("model.angle");
+  g.model.hypotheses = c.Get<int>("model.hypotheses");
 
   g.augment.rotation_deg = c.Get<double>("augment.rotation_deg");
   g.augment.scale_min = c.Get<double>("augment.scale_min");
@@ -71,6 +79,9 @@ GraspTrainConfig ReadGraspConfig(const Config& c) {
   g.weight_position = c.Get<double>("train.weight_position");
   g.weight_size = c.Get<double>("train.weight_size");
   g.weight_angle = c.Get<double>("train.weight_angle");
+  g.hypothesis_relax = c.Get<double>("train.hypothesis_relax");
+  g.hypothesis_score_weight = c.Get<double>("train.hypothesis_score_weight");
+  g.hypothesis_assign = c.Get<std::string>("train.hypothesis_assign");
 
   g.eval.rule.max_angle_deg = c.Get<double>("eval.max_angle_deg");
   g.eval.rule.min_jaccard = c.Get<double>("eval.min_jaccard");
@@ -78,7 +89,7 @@ GraspTrainConfig ReadGraspConfig(const Config& c) {
   g.eval.latency_runs = c.Get<int>("eval.latency_runs");
   c.Check(g.Validate());
   // Derived, once valid: how the outputs are read (model.angle gave a known name).
-  g.codec = {static_cast<double>(g.crop.out_size), GraspAngleFromString(g.model.angle)};
+  g.codec = {static_cast<double>(g.crop.out_size), GraspAngleFromString(g.model.angle), g.model.hypotheses};
   return g;
 }
 

@@ -38,6 +38,9 @@ struct GraspTrainConfig {
   std::string target = "fixed";  // train.target: fixed | nearest | central
   // train.weight_*: each output group's weight in the loss's mean over outputs (all 1: plain MSE).
   double weight_position = 1, weight_size = 1, weight_angle = 1;
+  // model.hypotheses > 1: the losers' share of the rectangle loss, and the scores' loss weight.
+  double hypothesis_relax = 0.05, hypothesis_score_weight = 0.05;
+  std::string hypothesis_assign = "winner";  // train.hypothesis_assign: winner | cell
   EvalOptions eval;
   // Every part's Validate() in the order of the keys, then what ties parts together.
   std::string Validate() const;

@@ -35,6 +35,15 @@ std::array<float, kMaxGraspOutputs> GraspTargetCodec::Encode(const GraspRect& r)
   return t;
 }
 
+int GraspTargetCodec::Best(const float* outputs) const {
+  if (hypotheses == 1) return 0;
+  const float* score = outputs + hypotheses * Dims();
+  int best = 0;
+  for (int k = 1; k < hypotheses; ++k)
+    if (score[k] > score[best]) best = k;
+  return best;
+}
+
 GraspRect GraspTargetCodec::Decode(const float* v) const {
   const double h = size / 2;
   const double theta = angle == GraspAngle::kTheta ? v[4] * (kPi / 2) : 0.5 * std::atan2(v[5], v[4]);

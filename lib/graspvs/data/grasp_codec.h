@@ -24,15 +24,31 @@ GraspAngle GraspAngleFromString(const std::string& s);  // "theta" | "sincos"; t
 
 inline constexpr int kMaxGraspOutputs = 6;
 
+// With hypotheses K > 1 (model.hypotheses) the network's Outputs() are K rectangles of Dims()
+// each, then K scores: [r_0 .. r_{K-1}, s_0 .. s_{K-1}]; the answer is the top-scored rectangle.
 struct GraspTargetCodec {
   double size = 224;  // side of the network input, px
   GraspAngle angle = GraspAngle::kTheta;
+  int hypotheses = 1;
 
-  int Dims() const { return angle == GraspAngle::kTheta ? 5 : 6; }
+  int Dims() const { return angle == GraspAngle::kTheta ? 5 : 6; }  // one rectangle (a target)
+  int Outputs() const { return hypotheses == 1 ? Dims() : hypotheses * (Dims() + 1); }
   // The first Dims() entries are the target.
   std::array<float, kMaxGraspOutputs> Encode(const GraspRect& r) const;
+  // One rectangle's Dims() values -> the rectangle in input pixels.
   GraspRect Decode(const float* v) const;
+  // The index of the top-scored rectangle of one input's Outputs() values (0 when K is 1; the
+  // first on a tie), and that rectangle.
+  int Best(const float* outputs) const;
+  GraspRect DecodeBest(const float* outputs) const { return Decode(outputs + Best(outputs) * Dims()); }
 };
+
+// G when hypotheses = G x G with G > 1, else 0 (train.hypothesis_assign cell's grid).
+inline int HypothesesGrid(int hypotheses) {
+  for (int g = 2; g * g <= hypotheses; ++g)
+    if (g * g == hypotheses) return g;
+  return 0;
+}
 
 // theta wrapped into [-pi/2, pi/2).
 double WrapHalfTurn(double theta);

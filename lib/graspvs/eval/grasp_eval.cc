@@ -48,13 +48,16 @@ CropScore ScoreCrops(const GraspForward& forward, const CropOptions& crop, const
   for (int64_t k = 0; k < batches; ++k) {
     FillGraspBatch(ds, cache, index, order, k, batch_size, sampling, &b);
     raw = forward(b.images.data(), b.size);
-    if (raw.size() != static_cast<size_t>(b.dims) * b.size)
+    const int outputs = codec.Outputs();  // b.dims per target; K rectangles and scores per input
+    if (raw.size() != static_cast<size_t>(outputs) * b.size)
       throw Error("grasp evaluation: the network gives " + std::to_string(raw.size() / std::max(b.size, 1)) +
-                  " outputs per input, its codec reads " + std::to_string(b.dims));
+                  " outputs per input, its codec reads " + std::to_string(outputs));
     for (int i = 0; i < b.size; ++i) {
-      for (int j = 0; j < b.dims; ++j) se += std::pow(raw[b.dims * i + j] - b.targets[b.dims * i + j], 2);
+      const float* out = raw.data() + static_cast<size_t>(outputs) * i;
+      const float* best = out + codec.Best(out) * b.dims;  // the answer's rectangle
+      for (int j = 0; j < b.dims; ++j) se += std::pow(best[j] - b.targets[b.dims * i + j], 2);
       const CropInstance& in = index[b.instances[i]];
-      const GraspRect rect = codec.Decode(raw.data() + b.dims * i);
+      const GraspRect rect = codec.Decode(best);
       correct += MatchGrasp(ToCorners(rect), CropLabels(ds.images[in.image], in, crop), rule).success;
     }
   }

@@ -23,7 +23,7 @@ struct CropScore {
   int64_t n = 0;
 };
 
-// The network as evaluation sees it: n inputs laid out NHWC (ImageToInput) -> codec.Dims() raw
+// The network as evaluation sees it: n inputs laid out NHWC (ImageToInput) -> codec.Outputs() raw
 // outputs per input. A predictor gives one (PredictorForward); so does a model under training.
 using GraspForward = std::function<std::vector<float>(const float* nhwc, int n)>;
 GraspForward PredictorForward(GraspPredictor& predictor);

@@ -9,6 +9,7 @@ std::string ModelOptions::Validate() const {
   if (input_size < 64) return "crop.out_size must be >= 64 for the model (it pools 32x)";
   if (!(dropout >= 0 && dropout < 1)) return "model.dropout must be in [0, 1)";
   if (angle != "theta" && angle != "sincos") return "model.angle must be theta or sincos";
+  if (hypotheses < 1 || hypotheses > 16) return "model.hypotheses must be in [1, 16]";
   return "";
 }
 

@@ -12,8 +12,12 @@ struct ModelOptions {
   int input_size = 224;  // the crop's out_size
   double dropout = 0.5;
   std::string angle = "theta";  // theta: the paper's 5 outputs | sincos: cos 2t, sin 2t (6)
+  // model.hypotheses K: 1 is the paper's one rectangle; K > 1: K rectangles and K scores
+  // (GraspTargetCodec's layout), trained winner-takes-all, the top-scored one is the answer.
+  int hypotheses = 1;
 
-  int Outputs() const { return angle == "sincos" ? 6 : 5; }
+  int RectOutputs() const { return angle == "sincos" ? 6 : 5; }
+  int Outputs() const { return hypotheses == 1 ? RectOutputs() : hypotheses * (RectOutputs() + 1); }
   std::string Validate() const;  // empty when valid, else "model.<key> ..."
 };
 

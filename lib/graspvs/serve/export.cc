@@ -85,12 +85,15 @@ ExportModel LoadExportModel(const std::string& path) {
     m.kind = "grasp";
     m.name = g.model.name;
     m.module = GraspModels().Build(g.model.name, g.model).ptr();
-    m.meta["options"] = {{"input_size", g.model.input_size}, {"dropout", g.model.dropout}, {"angle", g.model.angle}};
+    m.meta["options"] = {{"input_size", g.model.input_size}, {"dropout", g.model.dropout}, {"angle", g.model.angle},
+                          {"hypotheses", g.model.hypotheses}};
     m.meta["inputs"] = {Input("image", g.crop.out_size, g.crop.out_size)};
     m.meta["output"] = {{"name", "grasp"}, {"dims", g.model.Outputs()}, {"angle", g.model.angle},
+                        {"hypotheses", g.model.hypotheses},
                         {"codec_size", g.crop.out_size},
                         {"units", "x' = (x - S/2) / (S/2), y' likewise, w' = w / (S/2), h' = h / (S/2), S = "
-                                  "codec_size; theta: theta' = theta / (pi/2); sincos: cos 2 theta, sin 2 theta"}};
+                                  "codec_size; theta: theta' = theta / (pi/2); sincos: cos 2 theta, sin 2 theta; with hypotheses K "
+                                  "> 1: K such rectangles, then K scores, the top-scored rectangle is the answer"}};
     m.meta["window"] = {{"window", g.crop.window}, {"out_size", g.crop.out_size}, {"short_side", kCornellShortSide}};
     m.meta["predict"] = {{"rotations", g.predict.rotations}, {"mirror", g.predict.mirror}};
   }

@@ -85,14 +85,14 @@ std::vector<GraspRect> GraspPredictor::PredictInputs(const float* nhwc, int n,
   const int side = impl_->crop.out_size;
   const torch::Tensor out = impl_->forward(InputTensor(nhwc, n, side, side)).contiguous();
   const float* v = out.data_ptr<float>();
-  const int d = impl_->codec.Dims();
+  const int d = impl_->codec.Outputs();
   TORCH_CHECK(out.size(1) == d, "grasp predictor: the network gives ", out.size(1), " outputs, its codec reads ", d);
   for (int64_t i = 0; i < static_cast<int64_t>(n) * d; ++i)
     if (!std::isfinite(v[i]))
       throw Error((impl_->checkpoint.empty() ? std::string("grasp network") : impl_->checkpoint) +
                   ": the network's output is not finite for this input");
   std::vector<GraspRect> rects;
-  for (int i = 0; i < n; ++i) rects.push_back(impl_->codec.Decode(v + d * i));
+  for (int i = 0; i < n; ++i) rects.push_back(impl_->codec.DecodeBest(v + d * i));
   if (raw) raw->assign(v, v + d * n);
   return rects;
 }

@@ -41,7 +41,7 @@ class GraspPredictor {
   const std::string& checkpoint() const;
   int64_t parameters() const;  // trainable parameters
   // Rectangles in input pixels for n inputs laid out NHWC (normalised by ImageToInput).
-  // `raw`, when given, receives the raw outputs (codec().Dims() per input).
+  // `raw`, when given, receives the raw outputs (codec().Outputs() per input).
   std::vector<GraspRect> PredictInputs(const float* nhwc, int n, std::vector<float>* raw = nullptr);
   // One image of any size (8-bit BGR): the rectangle in that image's pixels (the mean over the
   // test-time views when the checkpoint's config asks for them).

@@ -14,6 +14,22 @@ namespace graspvs {
 at::Tensor NearestTargetLoss(const at::Tensor& pred, const at::Tensor& all_targets,
                              const at::Tensor& weights = {});
 
+// model.hypotheses K > 1: pred [B, K * (D + 1)] (GraspTargetCodec's layout: K rectangles, then K
+// scores), all_targets [B, P, D]. Each rectangle's cost is NearestTargetLoss's per instance (min
+// over the positives); the cheapest rectangle is the winner. Loss: the winner's cost + relax *
+// the mean cost of all K (so no rectangle is left untrained) + score_weight * the cross-entropy
+// of the scores toward the winner (so the top score picks it at test time). Means over the batch.
+at::Tensor HypothesesLoss(const at::Tensor& pred, const at::Tensor& all_targets, int hypotheses,
+                          double relax, double score_weight, const at::Tensor& weights = {});
+
+// train.hypothesis_assign cell: the K = G x G rectangles are the cells of a grid over the input
+// (row-major), as in Redmon and Angelova's MultiGrasp: rectangle k trains toward the nearest
+// positive whose centre lies in cell k (no pull when the cell has none), and score k is the
+// logit that cell k holds a positive's centre (binary cross-entropy). Loss: the mean cost over
+// the cells that hold a positive + score_weight * the mean cross-entropy over all B K cells.
+at::Tensor HypothesesCellLoss(const at::Tensor& pred, const at::Tensor& all_targets, int hypotheses,
+                              double score_weight, const at::Tensor& weights = {});
+
 // The weights [D] for the codec's outputs (x, y, w, h, then the angle's one or two outputs), or
 // an undefined tensor when all three are 1 (the paper's MSE, unchanged).
 at::Tensor GraspOutputWeights(int dims, double position, double size, double angle);

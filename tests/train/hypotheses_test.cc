@@ -1,0 +1,84 @@
+// model.hypotheses: a grasp CNN with K rectangles and a score each trains end to end, and every
+// reader of its outputs answers with the top-scored rectangle.
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+#include "graspvs/common/error.h"
+#include "graspvs/config/config.h"
+#include "graspvs/config/grasp_config.h"
+#include "graspvs/data/grasp_codec.h"
+#include "graspvs/serve/grasp_predictor.h"
+#include "graspvs/serve/runtime.h"
+#include "graspvs/train/grasp_train.h"
+#include "test_util.h"
+
+namespace graspvs {
+namespace {
+
+// K hypotheses assigned `assign` (winner | cell): 3 steps of training, then the fast path and the
+// LibTorch module give the same K (6 + 1) outputs and answer with the top-scored rectangle.
+void TrainAndAnswer(int K, const std::string& assign) {
+  InitThreads(1);
+  test::TempDir t;
+  const Config cfg = Config::Load(
+      "", {"data.root=" + test::SampleDir(), "crop.out_size=64", "crop.stride=200", "train.batch_size=8",
+           "train.epochs=1", "train.max_steps=3", "train.log_every=100", "seed=4", "data.val_fraction=0.05",
+           "data.train_fraction=0.8", "model.angle=sincos", "model.hypotheses=" + std::to_string(K),
+           "train.target=nearest", "train.hypothesis_assign=" + assign});
+  const nlohmann::json trained = TrainGrasp(cfg, t / "run");
+  EXPECT_EQ(trained.value("steps", 0), 3);
+  std::vector<float> input(64 * 64 * 3);
+  for (size_t i = 0; i < input.size(); ++i) input[i] = static_cast<float>(i % 97) / 97.f - 0.5f;
+  std::vector<std::vector<float>> raws;
+  for (bool fast : {true, false}) {  // the fast path and the LibTorch module read the same head
+    GraspPredictor p = GraspPredictor::FromCheckpoint(t / "run", fast);
+    ASSERT_EQ(p.codec().hypotheses, K);
+    EXPECT_EQ(p.codec().Outputs(), K * 7);
+    std::vector<float> raw;
+    const std::vector<GraspRect> rects = p.PredictInputs(input.data(), 1, &raw);
+    ASSERT_EQ(raw.size(), static_cast<size_t>(K * 7));
+    int best = 0;  // the scores are the last K outputs
+    for (int k = 1; k < K; ++k)
+      if (raw[6 * K + k] > raw[6 * K + best]) best = k;
+    const GraspRect want = p.codec().Decode(raw.data() + 6 * best);
+    EXPECT_DOUBLE_EQ(rects[0].x, want.x);
+    EXPECT_DOUBLE_EQ(rects[0].y, want.y);
+    EXPECT_DOUBLE_EQ(rects[0].theta, want.theta);
+    raws.push_back(raw);
+  }
+  for (size_t i = 0; i < raws[0].size(); ++i) EXPECT_NEAR(raws[0][i], raws[1][i], 1e-4) << i;
+}
+
+TEST(Hypotheses, TrainEndToEndAndAnswerWithTheTopScoredRectangle) { TrainAndAnswer(3, "winner"); }
+
+TEST(Hypotheses, TrainByCellEndToEndAndAnswerWithTheTopScoredRectangle) { TrainAndAnswer(4, "cell"); }
+
+TEST(Hypotheses, OptionsValidate) {
+  const auto error = [](const std::string& set) {
+    try {
+      ReadGraspConfig(Config::Load("", {set}));
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(error("model.hypotheses=0"), "--set model.hypotheses=0: model.hypotheses must be in [1, 16]");
+  EXPECT_EQ(error("model.hypotheses=17"), "--set model.hypotheses=17: model.hypotheses must be in [1, 16]");
+  EXPECT_EQ(error("train.hypothesis_relax=1"), "--set train.hypothesis_relax=1: train.hypothesis_relax must be in [0, 1)");
+  EXPECT_EQ(error("model.hypotheses=4"), "");
+  EXPECT_EQ(error("train.hypothesis_assign=grid"),
+            "--set train.hypothesis_assign=grid: train.hypothesis_assign must be winner or cell");
+  try {
+    ReadGraspConfig(Config::Load("", {"model.hypotheses=8", "train.hypothesis_assign=cell"}));
+    ADD_FAILURE() << "8 cells are not a grid";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("train.hypothesis_assign cell needs model.hypotheses a square (4, 9 or 16), not 8"),
+              std::string::npos) << e.what();
+  }
+  EXPECT_EQ(error("model.hypotheses=9"), "");
+}
+
+}  // namespace
+}  // namespace graspvs
