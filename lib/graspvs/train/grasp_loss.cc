@@ -20,51 +20,60 @@ at::Tensor NearestTargetLoss(const at::Tensor& pred, const at::Tensor& all_targe
   return std::get<0>(sq.mean(-1).min(1)).mean();
 }
 
+namespace {
+
+// K hypotheses' outputs (GraspTargetCodec's layout) taken apart for a loss: the rectangles
+// [B, K, D], the scores [B, K], and each rectangle's (weighted) mean squared error to each
+// positive, [B, K, 1, D] - [B, 1, P, D] -> [B, K, P].
+struct HypothesesCost {
+  torch::Tensor rects, scores, cost;
+};
+
+HypothesesCost CostOfHypotheses(const char* who, const at::Tensor& pred, const at::Tensor& all_targets,
+                                int64_t K, const at::Tensor& weights) {
+  TORCH_CHECK(pred.dim() == 2 && all_targets.dim() == 3 && all_targets.size(0) == pred.size(0), who,
+              ": pred [B, K (D + 1)] and targets [B, P, D], got ", pred.sizes(), " and ", all_targets.sizes());
+  const int64_t B = pred.size(0), D = all_targets.size(2);
+  TORCH_CHECK(pred.size(1) == K * (D + 1), who, ": ", pred.size(1), " outputs for K = ", K, ", D = ", D);
+  TORCH_CHECK(!weights.defined() || (weights.dim() == 1 && weights.size(0) == D), who, ": weights [D], got ",
+              weights.sizes());
+  HypothesesCost h;
+  h.rects = pred.slice(1, 0, K * D).reshape({B, K, D});
+  h.scores = pred.slice(1, K * D);
+  torch::Tensor sq = (h.rects.unsqueeze(2) - all_targets.unsqueeze(1)).pow(2);
+  if (weights.defined()) sq = sq * weights;
+  h.cost = sq.mean(-1);
+  return h;
+}
+
+}  // namespace
+
 at::Tensor HypothesesLoss(const at::Tensor& pred, const at::Tensor& all_targets, int hypotheses,
                           double relax, double score_weight, const at::Tensor& weights) {
-  const int64_t K = hypotheses;
-  TORCH_CHECK(K >= 2 && pred.dim() == 2 && all_targets.dim() == 3 && all_targets.size(0) == pred.size(0),
-              "HypothesesLoss: pred [B, K (D + 1)] and targets [B, P, D], got ", pred.sizes(), " and ",
-              all_targets.sizes(), " with K = ", K);
-  const int64_t B = pred.size(0), D = all_targets.size(2);
-  TORCH_CHECK(pred.size(1) == K * (D + 1), "HypothesesLoss: ", pred.size(1), " outputs for K = ", K, ", D = ", D);
-  TORCH_CHECK(!weights.defined() || (weights.dim() == 1 && weights.size(0) == D),
-              "HypothesesLoss: weights [D], got ", weights.sizes());
-  const torch::Tensor rects = pred.slice(1, 0, K * D).reshape({B, K, D});
-  const torch::Tensor scores = pred.slice(1, K * D);  // [B, K]
-  // [B, K, 1, D] - [B, 1, P, D] -> [B, K, P, D] -> mean over D -> min over P: cost [B, K].
-  torch::Tensor sq = (rects.unsqueeze(2) - all_targets.unsqueeze(1)).pow(2);
-  if (weights.defined()) sq = sq * weights;
-  const torch::Tensor cost = std::get<0>(sq.mean(-1).min(2));
-  const torch::Tensor winner = cost.detach().argmin(1);  // [B]
+  TORCH_CHECK(hypotheses >= 2, "HypothesesLoss: K >= 2 hypotheses, got ", hypotheses);
+  const HypothesesCost h = CostOfHypotheses("HypothesesLoss", pred, all_targets, hypotheses, weights);
+  const torch::Tensor cost = std::get<0>(h.cost.min(2));  // each rectangle's nearest positive: [B, K]
+  const torch::Tensor winner = cost.detach().argmin(1);   // [B]
   const torch::Tensor won = cost.gather(1, winner.unsqueeze(1)).squeeze(1);
-  return won.mean() + relax * cost.mean() + score_weight * torch::nn::functional::cross_entropy(scores, winner);
+  return won.mean() + relax * cost.mean() + score_weight * torch::nn::functional::cross_entropy(h.scores, winner);
 }
 
 at::Tensor HypothesesCellLoss(const at::Tensor& pred, const at::Tensor& all_targets, int hypotheses,
                               double score_weight, const at::Tensor& weights) {
   const int64_t K = hypotheses, G = HypothesesGrid(hypotheses);
-  TORCH_CHECK(G > 1 && pred.dim() == 2 && all_targets.dim() == 3 && all_targets.size(0) == pred.size(0) &&
-                  all_targets.size(2) >= 2,
-              "HypothesesCellLoss: pred [B, K (D + 1)] and targets [B, P, D], K a square > 1, got ", pred.sizes(),
-              " and ", all_targets.sizes(), " with K = ", K);
-  const int64_t B = pred.size(0), D = all_targets.size(2);
-  TORCH_CHECK(pred.size(1) == K * (D + 1), "HypothesesCellLoss: ", pred.size(1), " outputs for K = ", K, ", D = ", D);
-  TORCH_CHECK(!weights.defined() || (weights.dim() == 1 && weights.size(0) == D),
-              "HypothesesCellLoss: weights [D], got ", weights.sizes());
-  const torch::Tensor rects = pred.slice(1, 0, K * D).reshape({B, K, D});
-  const torch::Tensor scores = pred.slice(1, K * D);  // [B, K]
+  TORCH_CHECK(G > 1, "HypothesesCellLoss: K must be a square > 1, got ", K);
+  TORCH_CHECK(all_targets.dim() == 3 && all_targets.size(2) >= 2, "HypothesesCellLoss: targets [B, P, D >= 2], got ",
+              all_targets.sizes());
+  const HypothesesCost h = CostOfHypotheses("HypothesesCellLoss", pred, all_targets, K, weights);
   // Each positive's cell: its centre (codec units, [-1, 1] across the input) on the G x G grid.
   const torch::Tensor ij = ((all_targets.slice(2, 0, 2) + 1) * (G / 2.0)).floor().clamp(0, G - 1).to(torch::kLong);
   const torch::Tensor cell = ij.select(2, 1) * G + ij.select(2, 0);                                // [B, P]
   const torch::Tensor mine = cell.unsqueeze(1) == torch::arange(K, cell.options()).view({1, K, 1});  // [B, K, P]
-  torch::Tensor sq = (rects.unsqueeze(2) - all_targets.unsqueeze(1)).pow(2);
-  if (weights.defined()) sq = sq * weights;
   // Each rectangle toward the nearest positive of its own cell; cells without one: no pull.
-  const torch::Tensor cost = std::get<0>(torch::where(mine, sq.mean(-1), torch::full({}, 1e9, sq.options())).min(2));
+  const torch::Tensor cost = std::get<0>(torch::where(mine, h.cost, torch::full({}, 1e9, h.cost.options())).min(2));
   const torch::Tensor has = mine.any(2).to(pred.scalar_type());  // [B, K]
   const torch::Tensor rect = (cost * has).sum() / has.sum().clamp_min(1);
-  return rect + score_weight * torch::nn::functional::binary_cross_entropy_with_logits(scores, has);
+  return rect + score_weight * torch::nn::functional::binary_cross_entropy_with_logits(h.scores, has);
 }
 
 at::Tensor GraspOutputWeights(int dims, double position, double size, double angle) {
