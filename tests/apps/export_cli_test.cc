@@ -37,12 +37,16 @@ TEST(Cli, ExportFormatsAndErrors) {
     const std::string img = test::SampleDir() + "/" + image;
     const auto ours = RunGraspvs("--threads 1 -q predict --checkpoint " + (t / "run") + " --image " + img + " --json");
     const auto twin = test::RunCommand("PYTHONPATH=" + std::string(GRASPVS_SOURCE_DIR) + "/python " + GRASPVS_PYTHON +
-                                       " -m graspvs.predict --weights " + (t / "m.weights") + " --image " + img + " --json");
+                                       " -m graspvs.predict --threads 1 --weights " + (t / "m.weights") + " --image " + img + " --json");
     ASSERT_EQ(ours.exit_code, 0) << ours.err;
     ASSERT_EQ(twin.exit_code, 0) << twin.err;
     const nlohmann::json a = nlohmann::json::parse(ours.out).at("rect"), b = nlohmann::json::parse(twin.out).at("rect");
-    for (const char* k : {"x", "y", "w", "h", "theta_deg"})
+    for (const char* k : {"x", "y", "w", "h"})
       EXPECT_NEAR(a.at(k).get<double>(), b.at(k).get<double>(), 1e-3) << image << " " << k;
+    // The angle is the mean of 8 views' doubled-angle vectors: for a one-step model they nearly
+    // cancel, which magnifies float32's last bits (oneDNN's kernels against PyTorch's) to 1e-3
+    // deg on an AMD EPYC; the corners below bound what that moves, to 1e-3 px.
+    EXPECT_NEAR(a.at("theta_deg").get<double>(), b.at("theta_deg").get<double>(), 1e-2) << image;
     for (int q = 0; q < 4; ++q)
       for (int c = 0; c < 2; ++c)
         EXPECT_NEAR(a.at("corners")[q][c].get<double>(), b.at("corners")[q][c].get<double>(), 1e-3) << image;
