@@ -3,7 +3,20 @@
 
 #include <string>
 
+#include "graspvs/common/error.h"
+
 namespace graspvs::test {
+
+// The message of the graspvs::Error that f() throws, "" when it returns.
+template <typename F>
+std::string ErrorMessage(F f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
 
 // datasets/cornell-sample (set up by scripts/setup.sh). Fails the calling test loudly if absent.
 std::string SampleDir();

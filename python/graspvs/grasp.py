@@ -12,6 +12,8 @@ import cv2
 import numpy as np
 import torch
 
+from .nets import grasp_outputs, grasp_rect_dims
+
 CORNELL_SHORT_SIDE = 480  # serve/window.h kCornellShortSide
 
 
@@ -195,7 +197,7 @@ def _settings(meta: Mapping[str, Any]) -> Tuple[int, int, int, str, float, int, 
 def best(v: Sequence[float], angle: str = "theta", hypotheses: int = 1) -> Sequence[float]:
     """GraspTargetCodec::Best: one input's outputs -> the top-scored rectangle's values (K rectangles,
     then K scores; the first on a tie); the outputs themselves when K is 1."""
-    d = 6 if angle == "sincos" else 5
+    d = grasp_rect_dims(angle)
     if hypotheses == 1:
         return v
     scores = v[hypotheses * d:hypotheses * (d + 1)]
@@ -206,8 +208,7 @@ def best(v: Sequence[float], angle: str = "theta", hypotheses: int = 1) -> Seque
 def predict_inputs(model: torch.nn.Module, inputs: torch.Tensor, angle: str, codec_size: float,
                    hypotheses: int = 1) -> List[GraspRect]:
     """GraspPredictor::PredictInputs: the network on [n, 3, S, S] inputs, each output decoded."""
-    d = 6 if angle == "sincos" else 5
-    dims = d if hypotheses == 1 else hypotheses * (d + 1)
+    dims = grasp_outputs(angle, hypotheses)
     with torch.no_grad():
         out = model(inputs)
     out = out.detach().to(torch.float32).contiguous()

@@ -96,6 +96,17 @@ class RegressionHead(nn.Module):
         return self.out(F.relu(self.fc2(x)))
 
 
+def grasp_rect_dims(angle: str) -> int:
+    """GraspTargetCodec::Dims: the values of one rectangle (5 for theta, 6 for sincos)."""
+    return 6 if angle == "sincos" else 5
+
+
+def grasp_outputs(angle: str, hypotheses: int = 1) -> int:
+    """GraspTargetCodec::Outputs: the rectangle, or K rectangles then K scores."""
+    d = grasp_rect_dims(angle)
+    return d if hypotheses == 1 else hypotheses * (d + 1)
+
+
 class GraspNet(nn.Module):
     """grasp_net.h: the paper's grasp CNN. [B, 3, S, S] -> [B, 5] (theta) or [B, 6] (sincos); with
     hypotheses K > 1, [B, K * (D + 1)]: K rectangles, then K scores (grasp_codec.h)."""
@@ -110,8 +121,7 @@ class GraspNet(nn.Module):
         s = self.trunk.output_side(input_size)  # 224 -> 6
         if s < 1:
             raise ValueError("input_size %d leaves no features (it must be >= 64)" % input_size)
-        d = 6 if angle == "sincos" else 5
-        self.head = RegressionHead(128 * s * s, d if hypotheses == 1 else hypotheses * (d + 1), dropout)
+        self.head = RegressionHead(128 * s * s, grasp_outputs(angle, hypotheses), dropout)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         return self.head(torch.flatten(self.trunk(x), 1))

@@ -87,12 +87,11 @@ def make_meta(model_name: str, options: Optional[Mapping[str, Any]] = None, *,
         opts = {"input_size": int(o.get("input_size", 224)), "dropout": float(o.get("dropout", 0.5)),
                 "angle": str(o.get("angle", "theta")), "hypotheses": int(o.get("hypotheses", 1))}
         s = opts["input_size"]
-        d = 6 if opts["angle"] == "sincos" else 5
         k = opts["hypotheses"]
         meta: Dict[str, Any] = {
             "kind": "grasp", "model": model_name, "options": opts,
             "inputs": [{"name": "image", "shape": [1, 3, s, s]}],
-            "output": {"name": "grasp", "dims": d if k == 1 else k * (d + 1), "angle": opts["angle"],
+            "output": {"name": "grasp", "dims": nets.grasp_outputs(opts["angle"], k), "angle": opts["angle"],
                        "hypotheses": k, "codec_size": s,
                        "units": "x' = (x - S/2) / (S/2), y' likewise, w' = w / (S/2), h' = h / (S/2), S = codec_size; "
                                 "theta: theta' = theta / (pi/2); sincos: cos 2 theta, sin 2 theta; with hypotheses K "

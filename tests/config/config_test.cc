@@ -15,14 +15,9 @@ namespace {
 std::string ErrorOf(const std::string& yaml, const std::vector<std::string>& sets = {}) {
   test::TempDir t;
   t.Write("c.yaml", yaml);
-  try {
-    ReadGraspConfig(Config::Load(t / "c.yaml", sets));
-  } catch (const ConfigError& e) {
-    const std::string msg = e.what();
-    const size_t at = msg.find("c.yaml");
-    return at == std::string::npos ? msg : msg.substr(at);  // drop the temp folder
-  }
-  return "";
+  const std::string msg = test::ErrorMessage([&] { ReadGraspConfig(Config::Load(t / "c.yaml", sets)); });
+  const size_t at = msg.find("c.yaml");
+  return at == std::string::npos ? msg : msg.substr(at);  // drop the temp folder
 }
 
 TEST(Config, DefaultsAreThePapers) {

@@ -57,12 +57,7 @@ TEST(Hypotheses, TrainByCellEndToEndAndAnswerWithTheTopScoredRectangle) { TrainA
 
 TEST(Hypotheses, OptionsValidate) {
   const auto error = [](const std::string& set) {
-    try {
-      ReadGraspConfig(Config::Load("", {set}));
-    } catch (const Error& e) {
-      return std::string(e.what());
-    }
-    return std::string();
+    return test::ErrorMessage([&] { ReadGraspConfig(Config::Load("", {set})); });
   };
   EXPECT_EQ(error("model.hypotheses=0"), "--set model.hypotheses=0: model.hypotheses must be in [1, 16]");
   EXPECT_EQ(error("model.hypotheses=17"), "--set model.hypotheses=17: model.hypotheses must be in [1, 16]");
@@ -70,13 +65,10 @@ TEST(Hypotheses, OptionsValidate) {
   EXPECT_EQ(error("model.hypotheses=4"), "");
   EXPECT_EQ(error("train.hypothesis_assign=grid"),
             "--set train.hypothesis_assign=grid: train.hypothesis_assign must be winner or cell");
-  try {
-    ReadGraspConfig(Config::Load("", {"model.hypotheses=8", "train.hypothesis_assign=cell"}));
-    ADD_FAILURE() << "8 cells are not a grid";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("train.hypothesis_assign cell needs model.hypotheses a square (4, 9 or 16), not 8"),
-              std::string::npos) << e.what();
-  }
+  const std::string grid = test::ErrorMessage(
+      [] { ReadGraspConfig(Config::Load("", {"model.hypotheses=8", "train.hypothesis_assign=cell"})); });
+  EXPECT_NE(grid.find("train.hypothesis_assign cell needs model.hypotheses a square (4, 9 or 16), not 8"),
+            std::string::npos) << grid;
   EXPECT_EQ(error("model.hypotheses=9"), "");
 }
 

@@ -16,6 +16,7 @@
 #include <string>
 
 #include "graspvs/geometry/rectangle.h"
+#include "graspvs/models/options.h"
 
 namespace graspvs {
 
@@ -31,8 +32,8 @@ struct GraspTargetCodec {
   GraspAngle angle = GraspAngle::kTheta;
   int hypotheses = 1;
 
-  int Dims() const { return angle == GraspAngle::kTheta ? 5 : 6; }  // one rectangle (a target)
-  int Outputs() const { return hypotheses == 1 ? Dims() : hypotheses * (Dims() + 1); }
+  int Dims() const { return GraspRectDims(angle == GraspAngle::kSinCos); }  // one rectangle (a target)
+  int Outputs() const { return GraspOutputs(Dims(), hypotheses); }
   // The first Dims() entries are the target.
   std::array<float, kMaxGraspOutputs> Encode(const GraspRect& r) const;
   // One rectangle's Dims() values -> the rectangle in input pixels.

@@ -13,6 +13,8 @@ std::string ModelOptions::Validate() const {
   return "";
 }
 
+int ModelOptions::Outputs() const { return GraspOutputs(GraspRectDims(angle == "sincos"), hypotheses); }
+
 }  // namespace graspvs
 
 namespace graspvs {

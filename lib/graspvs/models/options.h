@@ -7,6 +7,13 @@
 
 namespace graspvs {
 
+// The grasp CNN's output layout, here for the network and data/grasp_codec.h alike: one rectangle
+// is 5 values (theta) or 6 (sincos); with K hypotheses, K rectangles then K scores.
+inline int GraspRectDims(bool sincos) { return sincos ? 6 : 5; }
+inline int GraspOutputs(int rect_dims, int hypotheses) {
+  return hypotheses == 1 ? rect_dims : hypotheses * (rect_dims + 1);
+}
+
 struct ModelOptions {
   std::string name = "grasp_cnn";
   int input_size = 224;  // the crop's out_size
@@ -16,8 +23,7 @@ struct ModelOptions {
   // (GraspTargetCodec's layout), trained winner-takes-all, the top-scored one is the answer.
   int hypotheses = 1;
 
-  int RectOutputs() const { return angle == "sincos" ? 6 : 5; }
-  int Outputs() const { return hypotheses == 1 ? RectOutputs() : hypotheses * (RectOutputs() + 1); }
+  int Outputs() const;  // the network's output width (GraspOutputs)
   std::string Validate() const;  // empty when valid, else "model.<key> ..."
 };
 

@@ -88,7 +88,7 @@ ExportModel LoadExportModel(const std::string& path) {
     m.meta["options"] = {{"input_size", g.model.input_size}, {"dropout", g.model.dropout}, {"angle", g.model.angle},
                           {"hypotheses", g.model.hypotheses}};
     m.meta["inputs"] = {Input("image", g.crop.out_size, g.crop.out_size)};
-    m.meta["output"] = {{"name", "grasp"}, {"dims", g.model.Outputs()}, {"angle", g.model.angle},
+    m.meta["output"] = {{"name", "grasp"}, {"dims", g.codec.Outputs()}, {"angle", g.model.angle},
                         {"hypotheses", g.model.hypotheses},
                         {"codec_size", g.crop.out_size},
                         {"units", "x' = (x - S/2) / (S/2), y' likewise, w' = w / (S/2), h' = h / (S/2), S = "

@@ -31,7 +31,7 @@ class GraspTask : public TrainTask {
             const Splits& splits)
       : cfg_(cfg), ds_(ds), cache_(cache) {
     model_ = GraspModels().Build(cfg.model.name, cfg.model);
-    weights_ = GraspOutputWeights(cfg.model.RectOutputs(), cfg.weight_position, cfg.weight_size, cfg.weight_angle);
+    weights_ = GraspOutputWeights(cfg.codec.Dims(), cfg.weight_position, cfg.weight_size, cfg.weight_angle);
     train_index_ = BuildCropIndex(ds, ImageIndices(ds, splits.train), cfg.crop);
     val_index_ = BuildCropIndex(ds, ImageIndices(ds, splits.val), cfg.crop);
     if (cfg.target == "central")
@@ -67,24 +67,21 @@ class GraspTask : public TrainTask {
     if (!prefetch_->Next(&current_)) return false;  // current_ backs the input until next call
     const torch::Tensor x = InputTensor(current_.images.data(), current_.size, current_.side, current_.side);
     const torch::Tensor pred = model_->forward(x);
-    if (cfg_.model.hypotheses > 1) {  // K rectangles (winner-takes-all or by cell), one or all positives
-      const torch::Tensor all =
-          current_.max_targets > 0
-              ? torch::from_blob(current_.all_targets.data(), {current_.size, current_.max_targets, current_.dims})
-              : torch::from_blob(current_.targets.data(), {current_.size, 1, current_.dims});
+    // [B, P, D]: the positives a crop may be trained toward (train.target nearest), else its one target.
+    const torch::Tensor positives =
+        current_.max_targets > 0
+            ? torch::from_blob(current_.all_targets.data(), {current_.size, current_.max_targets, current_.dims})
+            : torch::from_blob(current_.targets.data(), {current_.size, 1, current_.dims});
+    if (cfg_.model.hypotheses > 1) {  // K rectangles, winner-takes-all or by cell
       *loss = cfg_.hypothesis_assign == "cell"
-                  ? HypothesesCellLoss(pred, all, cfg_.model.hypotheses, cfg_.hypothesis_score_weight, weights_)
-                  : HypothesesLoss(pred, all, cfg_.model.hypotheses, cfg_.hypothesis_relax,
+                  ? HypothesesCellLoss(pred, positives, cfg_.model.hypotheses, cfg_.hypothesis_score_weight, weights_)
+                  : HypothesesLoss(pred, positives, cfg_.model.hypotheses, cfg_.hypothesis_relax,
                                    cfg_.hypothesis_score_weight, weights_);
-    } else if (current_.max_targets > 0) {  // train.target nearest: the positive the net is closest to
-      const torch::Tensor all = torch::from_blob(current_.all_targets.data(),
-                                                 {current_.size, current_.max_targets, current_.dims});
-      *loss = NearestTargetLoss(pred, all, weights_);
+    } else if (current_.max_targets > 0 || weights_.defined()) {
+      // The positive the net is closest to; with one positive, that positive (weighted MSE).
+      *loss = NearestTargetLoss(pred, positives, weights_);
     } else {
-      const torch::Tensor target = torch::from_blob(current_.targets.data(), {current_.size, current_.dims});
-      // Weighted: the nearest of one positive is that positive (one loss serves both targets).
-      *loss = weights_.defined() ? NearestTargetLoss(pred, target.unsqueeze(1), weights_)
-                                 : torch::mse_loss(pred, target);
+      *loss = torch::mse_loss(pred, positives.squeeze(1));  // the paper's loss
     }
     *batch_size = current_.size;
     return true;
