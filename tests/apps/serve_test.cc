@@ -47,6 +47,11 @@ class Server {
     if (pid_ > 0 && !stopped_) kill(pid_, SIGKILL), waitpid(pid_, nullptr, 0);
   }
   int port() const { return port_; }
+  int Threads() const {  // the server process's threads now
+    int n = 0;
+    for (const auto& e : std::filesystem::directory_iterator("/proc/" + std::to_string(pid_) + "/task")) n += !e.path().empty();
+    return n;
+  }
   int Stop() {  // SIGTERM; the exit status
     kill(pid_, SIGTERM);
     int status = 0;
@@ -95,6 +100,7 @@ TEST_F(Serve, AnswersAsPredictDoesAndRefusesBadRequests) {
   ASSERT_TRUE(health) << httplib::to_string(health.error());
   EXPECT_EQ(health->status, 200);
   EXPECT_EQ(nlohmann::json::parse(health->body)["status"], "ok");
+  const int idle_threads = server.Threads();  // main, signals, the connection pool
   const auto models = nlohmann::json::parse(cli.Get("/v1/models")->body);
   EXPECT_EQ(models["vs"]["model"], "vs1");
   EXPECT_EQ(models["vs"]["input"], "160x128");
@@ -166,6 +172,9 @@ TEST_F(Serve, AnswersAsPredictDoesAndRefusesBadRequests) {
     });
   for (auto& t : clients) t.join();
   EXPECT_EQ(ok, 20);
+  // Models ran in connection threads at --threads 1: no OpenMP team was started beside them
+  // (UseTorchThreadsHere; without it 11 more threads here, and 14 % fewer requests/s under load).
+  EXPECT_EQ(server.Threads(), idle_threads);
 
   const std::string metrics = cli.Get("/metrics")->body;
   EXPECT_NE(metrics.find("graspvs_requests_total{endpoint=\"/v1/grasp\",status=\"200\"} 22"), std::string::npos) << metrics;

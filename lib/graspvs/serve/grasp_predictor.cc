@@ -11,6 +11,7 @@
 #include "graspvs/models/checkpoint.h"
 #include "graspvs/models/tensor_io.h"
 #include "graspvs/serve/grasp_engine.h"
+#include "graspvs/serve/runtime.h"
 #include "graspvs/serve/grasp_predictor_internal.h"
 #include "graspvs/config/config.h"
 #include "graspvs/config/grasp_config.h"
@@ -82,6 +83,7 @@ const std::string& GraspPredictor::checkpoint() const { return impl_->checkpoint
 std::vector<GraspRect> GraspPredictor::PredictInputs(const float* nhwc, int n,
                                                      std::vector<float>* raw) {
   torch::InferenceMode guard;
+  UseTorchThreadsHere();
   const int side = impl_->crop.out_size;
   const torch::Tensor out = impl_->forward(InputTensor(nhwc, n, side, side)).contiguous();
   const float* v = out.data_ptr<float>();

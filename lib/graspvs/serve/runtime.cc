@@ -30,6 +30,8 @@ void KeepFreedMemory() {
 
 int TorchThreads() { return at::get_num_threads(); }
 
+void UseTorchThreadsHere() { at::internal::lazy_init_num_threads(); }
+
 std::string CpuName() {
   std::ifstream in("/proc/cpuinfo");
   for (std::string line; std::getline(in, line);)

@@ -10,6 +10,12 @@ namespace graspvs {
 // single-threaded (its work runs on graspvs' own loader threads, beside LibTorch's).
 void InitThreads(int n);
 int TorchThreads();
+// OpenMP's thread count is per thread: one that LibTorch did not start (an HTTP connection's, a
+// stream's reader) begins with the library default, every core, and the kernels it calls start
+// OpenMP teams of that size beside the other threads' (measured: serve under 4 clients answered
+// 14 % fewer requests/s). The predictors call this before a network runs, so every thread uses
+// InitThreads' n. Cheap after the first call in a thread.
+void UseTorchThreadsHere();
 
 // glibc's allocator: keep freed memory for reuse instead of handing it back to the kernel.
 // By default every block above a (dynamic, at most 32 MB) threshold is mmap'ed and unmapped on

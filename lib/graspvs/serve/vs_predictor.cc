@@ -8,6 +8,7 @@
 #include "graspvs/data/grasp_batches.h"
 #include "graspvs/models/grasp_net.h"
 #include "graspvs/models/tensor_io.h"
+#include "graspvs/serve/runtime.h"
 #include "graspvs/serve/vs_engine.h"
 #include "graspvs/serve/vs_predictor_internal.h"
 
@@ -46,6 +47,7 @@ int64_t VsPredictor::parameters() const { return CountTrainable(*impl_->model); 
 std::vector<std::array<double, 6>> VsPredictor::PredictInputs(const float* desired_nhwc, const float* current_nhwc,
                                                               int n) {
   torch::InferenceMode guard;
+  UseTorchThreadsHere();
   const int w = impl_->options.width, h = impl_->options.height;
   const torch::Tensor v =
       impl_->forward(InputTensor(desired_nhwc, n, h, w), InputTensor(current_nhwc, n, h, w)).contiguous();
