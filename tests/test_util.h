@@ -7,12 +7,12 @@
 
 namespace graspvs::test {
 
-// The message of the graspvs::Error that f() throws, "" when it returns.
-template <typename F>
+// The message of the E (a graspvs::Error by default) that f() throws, "" when it returns.
+template <typename E = Error, typename F>
 std::string ErrorMessage(F f) {
   try {
     f();
-  } catch (const Error& e) {
+  } catch (const E& e) {
     return e.what();
   }
   return "";

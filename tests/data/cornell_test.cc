@@ -13,17 +13,6 @@ namespace {
 using test::SampleDir;
 using test::TempDir;
 
-// The message of the ParseError / DataError thrown by f, or "" if none was thrown.
-template <typename E, typename F>
-std::string ErrorOf(F f) {
-  try {
-    f();
-  } catch (const E& e) {
-    return e.what();
-  }
-  return "";
-}
-
 TEST(Cornell, LoadsTheRealSample) {
   const CornellDataset ds = LoadCornell(SampleDir());
   ASSERT_EQ(ds.images.size(), 85u);
@@ -63,7 +52,7 @@ TEST(Cornell, ReadRectanglesReportsNanBlocks) {
   EXPECT_EQ(f.rects.size(), 2u);
   ASSERT_EQ(f.nan_skipped.size(), 1u);
   EXPECT_EQ(f.nan_skipped[0], 3);
-  const std::string msg = ErrorOf<ParseError>(
+  const std::string msg = test::ErrorMessage<ParseError>(
       [] { ReadRectangles(SampleDir() + "/pcd0165cpos.txt", /*allow_nan=*/false); });
   EXPECT_NE(msg.find("pcd0165cpos.txt:9:"), std::string::npos) << msg;
 }
@@ -91,7 +80,7 @@ class BrokenInput : public ::testing::Test {
     t.Write("pcd0100cpos.txt", "1 2\r\n3 4 \r\n5 6\r\n7 8\r\n");
   }
   std::string LoadError() {
-    return ErrorOf<Error>([this] { LoadCornell(t.path()); });
+    return test::ErrorMessage<Error>([this] { LoadCornell(t.path()); });
   }
   TempDir t;
 };
@@ -145,9 +134,9 @@ TEST_F(BrokenInput, MissingLabelFile) {
 
 TEST_F(BrokenInput, EmptyFolder) {
   TempDir empty;
-  EXPECT_NE(ErrorOf<DataError>([&] { LoadCornell(empty.path()); }).find("no Cornell images"),
+  EXPECT_NE(test::ErrorMessage<DataError>([&] { LoadCornell(empty.path()); }).find("no Cornell images"),
             std::string::npos);
-  EXPECT_NE(ErrorOf<DataError>([&] { LoadCornell(empty / "nope"); }).find("not a directory"),
+  EXPECT_NE(test::ErrorMessage<DataError>([&] { LoadCornell(empty / "nope"); }).find("not a directory"),
             std::string::npos);
 }
 
