@@ -112,7 +112,8 @@ GraspMatch MatchGrasp(const Corners& pred, const std::vector<Corners>& labels,
   const GraspRect p = FromCorners(pred);  // its theta is AngleDeg's angle, in radians
   for (const auto& label : labels) {
     const GraspRect l = FromCorners(label);
-    const double d = std::hypot(l.x - p.x, l.y - p.y), a = AngleDiffDeg(p.theta * 180.0 / kPi, l.theta * 180.0 / kPi);
+    const double d = std::hypot(l.x - p.x, l.y - p.y);
+    const double a = AngleDiffDeg(p.theta * 180.0 / kPi, l.theta * 180.0 / kPi);
     if (m.centre_px < 0 || d < m.centre_px) m.centre_px = d;
     if (m.angle_deg < 0 || a < m.angle_deg) m.angle_deg = a;
     if (a >= rule.max_angle_deg) continue;

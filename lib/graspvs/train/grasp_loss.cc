@@ -6,25 +6,19 @@
 
 namespace graspvs {
 
-at::Tensor NearestTargetLoss(const at::Tensor& pred, const at::Tensor& all_targets,
-                             const at::Tensor& weights) {
-  TORCH_CHECK(pred.dim() == 2 && all_targets.dim() == 3 && all_targets.size(0) == pred.size(0) &&
-                  all_targets.size(2) == pred.size(1),
-              "NearestTargetLoss: pred [B, D] and targets [B, P, D], got ", pred.sizes(), " and ",
-              all_targets.sizes());
-  TORCH_CHECK(!weights.defined() || (weights.dim() == 1 && weights.size(0) == pred.size(1)),
-              "NearestTargetLoss: weights [D], got ", weights.sizes());
-  // [B, 1, D] - [B, P, D] -> per-positive MSE [B, P] -> min over P -> mean over the batch.
-  torch::Tensor sq = (pred.unsqueeze(1) - all_targets).pow(2);
-  if (weights.defined()) sq = sq * weights;
-  return std::get<0>(sq.mean(-1).min(1)).mean();
-}
-
 namespace {
 
+// Each of K rectangles' (weighted) mean squared error to each positive:
+// rects [B, K, D], positives [B, P, D] -> [B, K, 1, D] - [B, 1, P, D] -> [B, K, P].
+torch::Tensor SquaredErrorToPositives(const torch::Tensor& rects, const at::Tensor& positives,
+                                      const at::Tensor& weights) {
+  torch::Tensor sq = (rects.unsqueeze(2) - positives.unsqueeze(1)).pow(2);
+  if (weights.defined()) sq = sq * weights;
+  return sq.mean(-1);
+}
+
 // K hypotheses' outputs (GraspTargetCodec's layout) taken apart for a loss: the rectangles
-// [B, K, D], the scores [B, K], and each rectangle's (weighted) mean squared error to each
-// positive, [B, K, 1, D] - [B, 1, P, D] -> [B, K, P].
+// [B, K, D], the scores [B, K], and each rectangle's cost to each positive [B, K, P].
 struct HypothesesCost {
   torch::Tensor rects, scores, cost;
 };
@@ -40,13 +34,23 @@ HypothesesCost CostOfHypotheses(const char* who, const at::Tensor& pred, const a
   HypothesesCost h;
   h.rects = pred.slice(1, 0, K * D).reshape({B, K, D});
   h.scores = pred.slice(1, K * D);
-  torch::Tensor sq = (h.rects.unsqueeze(2) - all_targets.unsqueeze(1)).pow(2);
-  if (weights.defined()) sq = sq * weights;
-  h.cost = sq.mean(-1);
+  h.cost = SquaredErrorToPositives(h.rects, all_targets, weights);
   return h;
 }
 
 }  // namespace
+
+at::Tensor NearestTargetLoss(const at::Tensor& pred, const at::Tensor& all_targets,
+                             const at::Tensor& weights) {
+  TORCH_CHECK(pred.dim() == 2 && all_targets.dim() == 3 && all_targets.size(0) == pred.size(0) &&
+                  all_targets.size(2) == pred.size(1),
+              "NearestTargetLoss: pred [B, D] and targets [B, P, D], got ", pred.sizes(), " and ",
+              all_targets.sizes());
+  TORCH_CHECK(!weights.defined() || (weights.dim() == 1 && weights.size(0) == pred.size(1)),
+              "NearestTargetLoss: weights [D], got ", weights.sizes());
+  // Per-positive MSE [B, P] -> min over P -> mean over the batch.
+  return std::get<0>(SquaredErrorToPositives(pred.unsqueeze(1), all_targets, weights).select(1, 0).min(1)).mean();
+}
 
 at::Tensor HypothesesLoss(const at::Tensor& pred, const at::Tensor& all_targets, int hypotheses,
                           double relax, double score_weight, const at::Tensor& weights) {
