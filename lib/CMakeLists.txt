@@ -27,6 +27,8 @@ add_library(graspvs_core
   graspvs/data/vs_dataset.cc
   graspvs/data/vs_make.cc
   graspvs/data/vs_batches.cc
+  graspvs/data/shard.cc
+  graspvs/train/launch.cc
   graspvs/models/options.cc
   graspvs/models/checkpoint_meta.cc
   graspvs/data/grasp_codec.cc
@@ -66,6 +68,7 @@ endif()
 # graspvs_torch: what links LibTorch (models, optimiser, trainer, evaluation, inference).
 add_library(graspvs_torch
   graspvs/models/trunk.cc
+  graspvs/models/batch_scope.cc
   graspvs/models/grasp_net.cc
   graspvs/models/vs_nets.cc
   graspvs/models/correlation.cc
@@ -73,6 +76,7 @@ add_library(graspvs_torch
   graspvs/models/tensor_io.cc
   graspvs/optim/nadam.cc
   graspvs/train/trainer.cc
+  graspvs/train/data_parallel.cc
   graspvs/train/checkpoint.cc
   graspvs/train/hooks.cc
   graspvs/train/run.cc
@@ -92,6 +96,10 @@ add_library(graspvs_torch
   graspvs/serve/runtime.cc
 )
 target_link_libraries(graspvs_torch PUBLIC graspvs_core ${TORCH_LIBRARIES} PRIVATE spdlog::spdlog ZLIB::ZLIB)
+# Data-parallel training (train/data_parallel.cc): c10d's ProcessGroupGloo is in libtorch_cpu, its
+# inline parts call Gloo itself (Debian's libgloo-dev, the libgloo LibTorch links).
+find_library(GLOO_LIBRARY gloo REQUIRED)
+target_link_libraries(graspvs_torch PRIVATE ${GLOO_LIBRARY})
 # The fast paths' oneDNN binding (CMakeLists.txt found oneDNN), or its stand-in without oneDNN.
 # Only serve/onednn.cc includes oneDNN's headers; the link carries over to what links graspvs_torch.
 if(GRASPVS_WITH_ONEDNN)

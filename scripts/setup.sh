@@ -20,6 +20,7 @@ packages=(
   zlib1g-dev                         # CRC-32 of checkpoint weights
   libdeflate-dev                     # PNG decoding 2-3x faster than OpenCV's (serve's requests)
   libcpp-httplib-dev                 # graspvs serve (HTTP)
+  libgloo-dev                        # data-parallel training: c10d's Gloo headers (train/data_parallel.cc)
   libgtest-dev libboost-dev          # tests: GoogleTest, Boost.Geometry as a polygon reference
   python3-torch                      # benchmarks and reference tests against PyTorch
   python3-opencv                     # the Python twin (python/graspvs): images and the window rule

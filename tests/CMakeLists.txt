@@ -28,6 +28,8 @@ add_executable(graspvs_core_tests
   data/image_io_test.cc
   data/png_decode_test.cc
   data/grasp_batches_test.cc
+  data/shard_test.cc
+  train/data_parallel_test.cc
   eval/stats_test.cc
   serve/window_test.cc
   models/checkpoint_meta_test.cc
@@ -49,6 +51,7 @@ add_executable(graspvs_torch_tests
   models/grasp_net_test.cc
   models/vs_nets_test.cc
   models/correlation_test.cc
+  models/batch_scope_test.cc
   optim/nadam_test.cc
   train/resume_test.cc
   train/vs_train_test.cc

@@ -46,6 +46,8 @@ train:
   log_every: 10             # steps between metrics.jsonl lines and progress updates
   checkpoint_every: 0       # steps between checkpoints/last.pt besides each epoch end (0: off)
   init: ""                  # start from these weights (.pt or run folder, same model): fine-tuning
+  collective_timeout_s: 300 # data-parallel (--nproc, torchrun variables): how long the ranks wait
+                            # to meet and, at most, for one another in a step (a dead rank: at once)
   loss: mse                 # VS models: mse (the paper) | relative: each pair's squared error
   loss_floor: 0.3           # over |label|^2 + loss_floor^2 (labels in cm/s, deg/s)
   target: fixed             # grasp CNN: fixed (the paper: one positive drawn per instance, kept) |

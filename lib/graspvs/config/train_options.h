@@ -22,6 +22,7 @@ struct TrainOptions {
   int loader_workers = 1;
   int log_every = 10;
   int64_t checkpoint_every = 0;
+  double collective_timeout_s = 300;  // data-parallel: meeting and every collective
   std::string init = "";  // start from these weights (a .pt or a run folder of the same model); "": fresh
   std::string Validate() const;  // "" or "train.<key> ..."
 };

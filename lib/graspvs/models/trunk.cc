@@ -2,6 +2,7 @@
 
 #include <torch/nn/functional.h>
 
+#include "graspvs/models/batch_scope.h"
 #include "graspvs/models/options.h"
 
 namespace graspvs {
@@ -25,9 +26,9 @@ int64_t ConvTrunkImpl::OutputSide(int64_t s) const {
 
 torch::Tensor ConvTrunkImpl::forward(torch::Tensor x) {
   const auto pool = F::MaxPool2dFuncOptions(2);
-  x = F::max_pool2d(torch::relu(bn1(conv1(x))), pool);
-  x = F::max_pool2d(torch::relu(bn2(conv2(x))), pool);
-  x = torch::relu(bn3(conv3(x)));
+  x = F::max_pool2d(torch::relu(BatchNorm(*bn1, conv1(x))), pool);
+  x = F::max_pool2d(torch::relu(BatchNorm(*bn2, conv2(x))), pool);
+  x = torch::relu(BatchNorm(*bn3, conv3(x)));
   if (options_.pool_after_conv3) x = F::max_pool2d(x, pool);
   if (!conv4) return x;
   return F::max_pool2d(torch::relu(conv4(x)), pool);
@@ -41,7 +42,7 @@ RegressionHeadImpl::RegressionHeadImpl(int64_t inputs, int64_t outputs, double d
 }
 
 torch::Tensor RegressionHeadImpl::forward(torch::Tensor x) {
-  x = drop(torch::relu(fc1(x)));
+  x = Dropout(*drop, torch::relu(fc1(x)));
   return out(torch::relu(fc2(x)));
 }
 

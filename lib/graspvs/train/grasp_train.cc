@@ -6,17 +6,21 @@
 #include <chrono>
 #include <filesystem>
 #include <numeric>
+#include <optional>
 
 #include "graspvs/common/rng.h"
 #include "graspvs/data/cornell.h"
 #include "graspvs/data/grasp_batches.h"
+#include "graspvs/data/shard.h"
 #include "graspvs/data/splits.h"
 #include "graspvs/data/summary.h"
 #include "graspvs/eval/grasp_eval.h"
+#include "graspvs/models/batch_scope.h"
 #include "graspvs/models/grasp_net.h"
 #include "graspvs/models/tensor_io.h"
 #include "graspvs/train/checkpoint.h"
 #include "graspvs/config/grasp_config.h"
+#include "graspvs/train/data_parallel.h"
 #include "graspvs/train/grasp_loss.h"
 #include "graspvs/train/run.h"
 #include "graspvs/train/trainer.h"
@@ -28,8 +32,8 @@ namespace {
 class GraspTask : public TrainTask {
  public:
   GraspTask(const GraspTrainConfig& cfg, const CornellDataset& ds, const ImageCache& cache,
-            const Splits& splits)
-      : cfg_(cfg), ds_(ds), cache_(cache) {
+            const Splits& splits, DataParallel* dp)
+      : cfg_(cfg), ds_(ds), cache_(cache), dp_(dp) {
     model_ = GraspModels().Build(cfg.model.name, cfg.model);
     weights_ = GraspOutputWeights(cfg.codec.Dims(), cfg.weight_position, cfg.weight_size, cfg.weight_angle);
     train_index_ = BuildCropIndex(ds, ImageIndices(ds, splits.train), cfg.crop);
@@ -52,6 +56,9 @@ class GraspTask : public TrainTask {
     std::iota(order.begin(), order.end(), 0);
     Rng rng(cfg_.seed * 0x9E3779B97F4A7C15ull + static_cast<uint64_t>(epoch) + 1);
     rng.Shuffle(order);  // a function of (seed, epoch) only: resume sees the same order
+    // This rank's part of every global batch (all of it alone); dropout keyed by (seed, epoch, instance).
+    plan_ = PlanShard(order, cfg_.train.batch_size, dp_ ? dp_->rank() : 0, dp_ ? dp_->world_size() : 1);
+    dropout_seed_ = Rng::Derive(cfg_.seed ^ 0xD5A2u, static_cast<uint64_t>(epoch));
     prefetch_.reset();
     GraspSampling sampling;
     sampling.crop = cfg_.crop;
@@ -59,19 +66,38 @@ class GraspTask : public TrainTask {
     sampling.codec = cfg_.codec;
     sampling.epoch = epoch;
     sampling.all_targets = cfg_.target == "nearest";
-    prefetch_ = std::make_unique<GraspBatchPrefetcher>(ds_, cache_, train_index_, std::move(order),
-                                                       cfg_.train.batch_size, sampling,
+    prefetch_ = std::make_unique<GraspBatchPrefetcher>(ds_, cache_, train_index_, plan_.order,
+                                                       plan_.local_batch, sampling,
                                                        cfg_.train.loader_workers, first_batch);
   }
   bool NextLoss(torch::Tensor* loss, int* batch_size) override {
     if (!prefetch_->Next(&current_)) return false;  // current_ backs the input until next call
     const torch::Tensor x = InputTensor(current_.images.data(), current_.size, current_.side, current_.side);
-    const torch::Tensor pred = model_->forward(x);
+    const int counted = plan_.counted.at(current_.index), global = plan_.global.at(current_.index);
+    BatchScope scope;
+    if (dp_) scope.all_reduce_sum = [this](const torch::Tensor& t) { return dp_->AllReduceSum(t); };
+    scope.counted = counted;
+    for (int64_t instance : current_.instances)
+      scope.dropout_keys.push_back(Rng::Derive(dropout_seed_, static_cast<uint64_t>(instance)));
+    torch::Tensor pred;
+    {
+      const BatchScopeGuard guard(&scope);
+      pred = model_->forward(x);
+    }
+    *batch_size = global;
+    if (counted == 0) {  // a rank that only pads this batch: no loss, but every collective of the step
+      *loss = pred.sum() * 0;
+      return true;
+    }
     // [B, P, D]: the positives a crop may be trained toward (train.target nearest), else its one target.
-    const torch::Tensor positives =
+    torch::Tensor positives =
         current_.max_targets > 0
             ? torch::from_blob(current_.all_targets.data(), {current_.size, current_.max_targets, current_.dims})
             : torch::from_blob(current_.targets.data(), {current_.size, 1, current_.dims});
+    if (counted < current_.size) {
+      pred = pred.narrow(0, 0, counted);
+      positives = positives.narrow(0, 0, counted);
+    }
     if (cfg_.model.hypotheses > 1) {  // K rectangles, winner-takes-all or by cell
       *loss = cfg_.hypothesis_assign == "cell"
                   ? HypothesesCellLoss(pred, positives, cfg_.model.hypotheses, cfg_.hypothesis_score_weight, weights_)
@@ -83,7 +109,7 @@ class GraspTask : public TrainTask {
     } else {
       *loss = torch::mse_loss(pred, positives.squeeze(1));  // the paper's loss
     }
-    *batch_size = current_.size;
+    if (counted < global) *loss = *loss * (static_cast<double>(counted) / global);  // the rank's share
     return true;
   }
   double LastDataWaitSeconds() const override { return prefetch_ ? prefetch_->LastWaitSeconds() : 0; }
@@ -107,15 +133,22 @@ class GraspTask : public TrainTask {
   GraspNet model_{nullptr};
   torch::Tensor weights_;  // train.weight_*; undefined: the plain MSE
   std::vector<CropInstance> train_index_, val_index_;
+  DataParallel* dp_;  // null: one process
+  ShardPlan plan_;
+  uint64_t dropout_seed_ = 0;
   std::unique_ptr<GraspBatchPrefetcher> prefetch_;
   GraspBatch current_;
 };
 
 // `g` is `cfg` read once by the caller (a bad config fails before anything is written).
-nlohmann::json Run(const Config& cfg, const GraspTrainConfig& g, const std::string& run_dir, bool resume) {
+// With `dp`, a rank of a data-parallel world: rank 0 alone writes the run folder.
+nlohmann::json Run(const Config& cfg, const GraspTrainConfig& g, const std::string& run_dir, bool resume,
+                   DataParallel* dp) {
   const auto t0 = std::chrono::steady_clock::now();
+  const bool writer = !dp || dp->rank() == 0;
   const std::string splits_path = run_dir + "/splits.json";
-  const LogFile log(run_dir + "/train.log");
+  std::optional<LogFile> log;
+  if (writer) log.emplace(run_dir + "/train.log");
   spdlog::info("{} {} (config {})", resume ? "resuming" : "training", run_dir,
                cfg.source().empty() ? "defaults" : cfg.source());
 
@@ -131,16 +164,16 @@ nlohmann::json Run(const Config& cfg, const GraspTrainConfig& g, const std::stri
   } else {
     splits = MakeSplits(ds, g.split);
   }
-  if (!resume) {
+  if (!resume && writer) {
     cfg.Write(run_dir + "/config.yaml");
     WriteSplits(splits, splits_path);
   }
   const ImageCache cache(ds);
 
   torch::manual_seed(g.seed);  // weights; dropout draws from the same generator
-  GraspTask task(g, ds, cache, splits);
+  GraspTask task(g, ds, cache, splits, dp);
   auto optimizer = MakeOptimizer(g.optim, *task.model());
-  const TrainState s = RunTrainer(task, *optimizer, g.optim, g.train, cfg, run_dir, resume);
+  const TrainState s = RunTrainer(task, *optimizer, g.optim, g.train, cfg, run_dir, resume, dp);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   spdlog::info("done: {} steps in {:.0f} s; checkpoints in {}/checkpoints", s.step, seconds, run_dir);
   return {{"run", run_dir},     {"steps", s.step},     {"epochs_done", s.epoch},
@@ -155,7 +188,7 @@ nlohmann::json BenchGraspTraining(const Config& cfg, int warmup, int steps) {
   const Splits splits = MakeSplits(ds, g.split);
   const ImageCache cache(ds);
   torch::manual_seed(g.seed);
-  GraspTask task(g, ds, cache, splits);
+  GraspTask task(g, ds, cache, splits, nullptr);
   auto optimizer = MakeOptimizer(g.optim, *task.model());
   task.model()->train();
   task.BeginEpoch(0, 0);
@@ -181,13 +214,13 @@ nlohmann::json BenchGraspTraining(const Config& cfg, int warmup, int steps) {
 
 nlohmann::json TrainGrasp(const Config& cfg, const std::string& run_dir) {
   const GraspTrainConfig g = ReadGraspConfig(cfg);
-  return NewRun(run_dir, [&] { return Run(cfg, g, run_dir, false); });
+  return RunInWorld(cfg, g.train, run_dir, false, NewRun, [&](DataParallel* dp) { return Run(cfg, g, run_dir, false, dp); });
 }
 
 nlohmann::json ResumeGrasp(const std::string& run_dir, const std::vector<std::string>& overrides) {
   const Config cfg = ResumableConfig(run_dir, overrides);
   const GraspTrainConfig g = ReadGraspConfig(cfg);
-  return LockedRun(run_dir, [&] { return Run(cfg, g, run_dir, true); });
+  return RunInWorld(cfg, g.train, run_dir, true, LockedRun, [&](DataParallel* dp) { return Run(cfg, g, run_dir, true, dp); });
 }
 
 }  // namespace graspvs

@@ -18,6 +18,7 @@
 #include "graspvs/optim/nadam.h"
 #include "graspvs/train/checkpoint.h"
 #include "graspvs/train/hooks.h"
+#include "graspvs/train/launch.h"
 
 namespace fs = std::filesystem;
 
@@ -125,8 +126,10 @@ Config ResumableConfig(const std::string& run_dir, const std::vector<std::string
 }
 
 TrainState RunTrainer(TrainTask& task, torch::optim::Optimizer& optimizer, const OptimOptions& o,
-                      const TrainOptions& t, const Config& cfg, const std::string& run_dir, bool resume) {
+                      const TrainOptions& t, const Config& cfg, const std::string& run_dir, bool resume,
+                      DataParallel* dp) {
   Trainer trainer(task, optimizer, t.epochs, t.max_steps);
+  trainer.SetDataParallel(dp);
   if (resume) {
     RestoreCheckpoint(run_dir + "/checkpoints/last.pt", *task.model(), optimizer, trainer.state());
     spdlog::info("resumed at epoch {} step {}", trainer.state().epoch, trainer.state().step);
@@ -135,13 +138,31 @@ TrainState RunTrainer(TrainTask& task, torch::optim::Optimizer& optimizer, const
     LoadCheckpointWeights(path, *task.model());
     spdlog::info("weights from {}", path);
   }
-  trainer.AddHook(MakeMetricsHook(run_dir));
-  trainer.AddHook(MakeCheckpointHook(run_dir, cfg.Dump(), t.checkpoint_every));
+  const bool writer = !dp || dp->rank() == 0;
+  if (dp)
+    spdlog::info("data-parallel: rank 0 of {} processes, global batch {} ({} a process)", dp->world_size(),
+                 t.batch_size, (t.batch_size + dp->world_size() - 1) / dp->world_size());
+  if (writer) trainer.AddHook(MakeMetricsHook(run_dir));
+  if (writer) trainer.AddHook(MakeCheckpointHook(run_dir, cfg.Dump(), t.checkpoint_every));
   trainer.AddHook(MakeLrScheduleHook(o.lr, o.lr_schedule));  // after the metrics: they log the rate used
-  trainer.AddHook(MakePlotHook(run_dir));
-  trainer.AddHook(MakeProgressHook(t.log_every));
+  if (writer) trainer.AddHook(MakePlotHook(run_dir));
+  if (writer) trainer.AddHook(MakeProgressHook(t.log_every));
   trainer.Train();
   return trainer.state();
+}
+
+nlohmann::json RunInWorld(const Config& cfg, const TrainOptions& t, const std::string& run_dir, bool resume,
+                          const std::function<nlohmann::json(const std::string&, const std::function<nlohmann::json()>&)>& folder,
+                          const std::function<nlohmann::json(DataParallel*)>& body) {
+  const WorldEnv env = WorldEnv::FromEnvironment();
+  if (!env.distributed()) return folder(run_dir, [&] { return body(nullptr); });
+  // The ranks meet before rank 0 touches the folder: a refused start leaves nothing behind.
+  DataParallel dp(env, std::string(resume ? "resume" : "train") + "\n" + cfg.Dump(), t.collective_timeout_s);
+  if (dp.rank() != 0) {
+    spdlog::set_level(spdlog::level::warn);  // rank 0 reports for the world
+    return body(&dp);
+  }
+  return folder(run_dir, [&] { return body(&dp); });
 }
 
 }  // namespace graspvs

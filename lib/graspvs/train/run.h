@@ -13,6 +13,7 @@
 
 #include "graspvs/config/config.h"
 #include "graspvs/config/grasp_config.h"
+#include "graspvs/train/data_parallel.h"
 #include "graspvs/train/trainer.h"
 
 namespace graspvs {
@@ -57,8 +58,17 @@ class RunFolderLock {
 Config ResumableConfig(const std::string& run_dir, const std::vector<std::string>& overrides);
 
 // The trainer with the metrics, checkpoint, plot and progress hooks; on resume it first loads
-// checkpoints/last.pt (model, optimiser, counters, RNG). Returns the final state.
+// checkpoints/last.pt (model, optimiser, counters, RNG). Returns the final state. With `dp`, every
+// rank trains and only rank 0 writes (checkpoints, metrics, plots, progress).
 TrainState RunTrainer(TrainTask& task, torch::optim::Optimizer& optimizer, const OptimOptions& o,
-                      const TrainOptions& t, const Config& cfg, const std::string& run_dir, bool resume);
+                      const TrainOptions& t, const Config& cfg, const std::string& run_dir, bool resume,
+                      DataParallel* dp = nullptr);
+
+// A training run in the world the environment describes (train/launch.h): one process, or a rank
+// of a data-parallel world. Rank 0 owns the run folder (new or resumed: `folder` is NewRun or
+// LockedRun) and writes its files; every rank runs `body` with its DataParallel (null alone).
+nlohmann::json RunInWorld(const Config& cfg, const TrainOptions& t, const std::string& run_dir, bool resume,
+                          const std::function<nlohmann::json(const std::string&, const std::function<nlohmann::json()>&)>& folder,
+                          const std::function<nlohmann::json(DataParallel*)>& body);
 
 }  // namespace graspvs

@@ -5,6 +5,7 @@
 #include <chrono>
 
 #include "graspvs/common/error.h"
+#include "graspvs/train/data_parallel.h"
 
 namespace graspvs {
 
@@ -30,8 +31,9 @@ void Trainer::Train() {
     while (task_.NextLoss(&loss, &batch_size)) {
       optimizer_.zero_grad();
       loss.backward();
-      optimizer_.step();
       state_.loss = loss.item<double>();
+      if (dp_) state_.loss = dp_->AllReduceGradients(*task_.model(), state_.loss);
+      optimizer_.step();
       if (!std::isfinite(state_.loss))
         throw Error("training diverged: loss is " + std::to_string(state_.loss) + " at step " +
                     std::to_string(state_.step + 1) + " (try a lower optim.lr)");

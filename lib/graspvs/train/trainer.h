@@ -50,6 +50,7 @@ struct TrainState {
 };
 
 class Trainer;
+class DataParallel;
 
 class Hook {
  public:
@@ -64,6 +65,9 @@ class Trainer {
  public:
   Trainer(TrainTask& task, torch::optim::Optimizer& optimizer, int epochs, int64_t max_steps);
   void AddHook(std::unique_ptr<Hook> hook) { hooks_.push_back(std::move(hook)); }
+  // Data-parallel: each step's gradients and loss are summed over the ranks before the optimiser
+  // steps (the task's losses are its rank's share of the global batch's). Null: one process.
+  void SetDataParallel(DataParallel* dp) { dp_ = dp; }
   void Train();
 
   TrainTask& task() { return task_; }
@@ -74,6 +78,7 @@ class Trainer {
   TrainTask& task_;
   torch::optim::Optimizer& optimizer_;
   TrainState state_;
+  DataParallel* dp_ = nullptr;
   std::vector<std::unique_ptr<Hook>> hooks_;
 };
 

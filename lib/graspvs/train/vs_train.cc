@@ -5,14 +5,18 @@
 
 #include <chrono>
 #include <numeric>
+#include <optional>
 
 #include "graspvs/common/error.h"
 #include "graspvs/common/rng.h"
+#include "graspvs/data/shard.h"
 #include "graspvs/data/vs_batches.h"
 #include "graspvs/eval/vs_eval.h"
+#include "graspvs/models/batch_scope.h"
 #include "graspvs/models/grasp_net.h"
 #include "graspvs/models/vs_nets.h"
 #include "graspvs/models/tensor_io.h"
+#include "graspvs/train/data_parallel.h"
 #include "graspvs/train/run.h"
 #include "graspvs/config/vs_config.h"
 #include "graspvs/train/vs_loss.h"
@@ -23,8 +27,8 @@ namespace {
 
 class VsTask : public TrainTask {
  public:
-  VsTask(const VsTrainConfig& cfg, const VsData& data, const VsViewCache& cache)
-      : cfg_(cfg), data_(data), cache_(cache) {
+  VsTask(const VsTrainConfig& cfg, const VsData& data, const VsViewCache& cache, DataParallel* dp)
+      : cfg_(cfg), data_(data), cache_(cache), dp_(dp) {
     model_ = VsModels().Build(cfg.model_name, cfg.model);
     if (data.splits.train.empty()) throw DataError(data.ds.root + ": the train split has no pair");
   }
@@ -34,25 +38,45 @@ class VsTask : public TrainTask {
     return (static_cast<int64_t>(data_.splits.train.size()) + cfg_.train.batch_size - 1) / cfg_.train.batch_size;
   }
   void BeginEpoch(int epoch, int64_t first_batch) override {
-    order_.resize(data_.splits.train.size());
-    std::iota(order_.begin(), order_.end(), 0);
+    std::vector<int64_t> order(data_.splits.train.size());
+    std::iota(order.begin(), order.end(), 0);
     Rng rng(cfg_.seed * 0x9E3779B97F4A7C15ull + static_cast<uint64_t>(epoch) + 1);
-    rng.Shuffle(order_);  // a function of (seed, epoch) only: resume sees the same order
+    rng.Shuffle(order);  // a function of (seed, epoch) only: resume sees the same order
+    // This rank's part of every global batch (all of it alone); dropout keyed by (seed, epoch, pair).
+    plan_ = PlanShard(order, cfg_.train.batch_size, dp_ ? dp_->rank() : 0, dp_ ? dp_->world_size() : 1);
+    dropout_seed_ = Rng::Derive(cfg_.seed ^ 0xD5A2u, static_cast<uint64_t>(epoch));
     next_batch_ = first_batch;
   }
   bool NextLoss(torch::Tensor* loss, int* batch_size) override {
-    const int64_t begin = next_batch_ * cfg_.train.batch_size;
-    if (begin >= static_cast<int64_t>(order_.size())) return false;
-    const int64_t end = std::min<int64_t>(begin + cfg_.train.batch_size, order_.size());
+    if (next_batch_ >= plan_.NumBatches()) return false;
+    const int64_t begin = next_batch_ * plan_.local_batch;
+    const int64_t end = std::min<int64_t>(begin + plan_.local_batch, plan_.order.size());
+    const int counted = plan_.counted[next_batch_], global = plan_.global[next_batch_];
     const auto t0 = std::chrono::steady_clock::now();
-    FillVsBatch(data_.ds, cache_, data_.splits.train, order_, begin, end, cfg_.scale, &batch_);
+    FillVsBatch(data_.ds, cache_, data_.splits.train, plan_.order, begin, end, cfg_.scale, &batch_);
     wait_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     ++next_batch_;
     const torch::Tensor d = InputTensor(batch_.desired.data(), batch_.size, batch_.height, batch_.width);
     const torch::Tensor c = InputTensor(batch_.current.data(), batch_.size, batch_.height, batch_.width);
-    const torch::Tensor y = torch::from_blob(batch_.targets.data(), {batch_.size, 6});
-    *loss = VsLoss(model_->forward(d, c), y, cfg_.loss, cfg_.loss_floor);
-    *batch_size = batch_.size;
+    torch::Tensor y = torch::from_blob(batch_.targets.data(), {batch_.size, 6});
+    BatchScope scope;
+    if (dp_) scope.all_reduce_sum = [this](const torch::Tensor& t) { return dp_->AllReduceSum(t); };
+    scope.counted = counted;
+    for (int64_t i = begin; i < end; ++i)
+      scope.dropout_keys.push_back(Rng::Derive(dropout_seed_, static_cast<uint64_t>(plan_.order[i])));
+    torch::Tensor pred;
+    {
+      const BatchScopeGuard guard(&scope);
+      pred = model_->forward(d, c);
+    }
+    *batch_size = global;
+    if (counted == 0) {  // a rank that only pads this batch: no loss, but every collective of the step
+      *loss = pred.sum() * 0;
+      return true;
+    }
+    if (counted < batch_.size) pred = pred.narrow(0, 0, counted), y = y.narrow(0, 0, counted);
+    *loss = VsLoss(pred, y, cfg_.loss, cfg_.loss_floor);
+    if (counted < global) *loss = *loss * (static_cast<double>(counted) / global);  // the rank's share
     return true;
   }
   // Filling a batch is a copy and a few poses: done inline, and reported as the data wait.
@@ -75,22 +99,28 @@ class VsTask : public TrainTask {
   const VsData& data_;
   const VsViewCache& cache_;
   std::shared_ptr<VsNetImpl> model_;
-  std::vector<int64_t> order_;
+  DataParallel* dp_;  // null: one process
+  ShardPlan plan_;
+  uint64_t dropout_seed_ = 0;
   int64_t next_batch_ = 0;
   VsBatch batch_;
   double wait_ = 0;
 };
 
 // `v` is `cfg` read once by the caller (a bad config fails before anything is written).
-nlohmann::json Run(const Config& cfg, const VsTrainConfig& v, const std::string& run_dir, bool resume) {
+// With `dp`, a rank of a data-parallel world: rank 0 alone writes the run folder.
+nlohmann::json Run(const Config& cfg, const VsTrainConfig& v, const std::string& run_dir, bool resume,
+                   DataParallel* dp) {
   const auto t0 = std::chrono::steady_clock::now();
-  const LogFile log(run_dir + "/train.log");
+  const bool writer = !dp || dp->rank() == 0;
+  std::optional<LogFile> log;
+  if (writer) log.emplace(run_dir + "/train.log");
   spdlog::info("{} {} (config {}, model {})", resume ? "resuming" : "training", run_dir,
                cfg.source().empty() ? "defaults" : cfg.source(), v.model_name);
   const VsData data = LoadVsData(cfg);
   if (resume) {
     CheckVsSplitSummary(data, run_dir + "/splits.json");
-  } else {
+  } else if (writer) {
     cfg.Write(run_dir + "/config.yaml");
     WriteVsSplitSummary(data, run_dir + "/splits.json");
   }
@@ -103,9 +133,9 @@ nlohmann::json Run(const Config& cfg, const VsTrainConfig& v, const std::string&
                std::chrono::duration<double>(std::chrono::steady_clock::now() - tc).count());
 
   torch::manual_seed(v.seed);  // weights; dropout draws from the same generator
-  VsTask task(v, data, cache);
+  VsTask task(v, data, cache, dp);
   auto optimizer = MakeOptimizer(v.optim, *task.model());
-  const TrainState s = RunTrainer(task, *optimizer, v.optim, v.train, cfg, run_dir, resume);
+  const TrainState s = RunTrainer(task, *optimizer, v.optim, v.train, cfg, run_dir, resume, dp);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   spdlog::info("done: {} steps in {:.0f} s; checkpoints in {}/checkpoints", s.step, seconds, run_dir);
   return {{"run", run_dir},     {"steps", s.step}, {"epochs_done", s.epoch},
@@ -116,13 +146,13 @@ nlohmann::json Run(const Config& cfg, const VsTrainConfig& v, const std::string&
 
 nlohmann::json TrainVs(const Config& cfg, const std::string& run_dir) {
   const VsTrainConfig v = ReadVsTrainConfig(cfg);
-  return NewRun(run_dir, [&] { return Run(cfg, v, run_dir, false); });
+  return RunInWorld(cfg, v.train, run_dir, false, NewRun, [&](DataParallel* dp) { return Run(cfg, v, run_dir, false, dp); });
 }
 
 nlohmann::json ResumeVs(const std::string& run_dir, const std::vector<std::string>& overrides) {
   const Config cfg = ResumableConfig(run_dir, overrides);
   const VsTrainConfig v = ReadVsTrainConfig(cfg);
-  return LockedRun(run_dir, [&] { return Run(cfg, v, run_dir, true); });
+  return RunInWorld(cfg, v.train, run_dir, true, LockedRun, [&](DataParallel* dp) { return Run(cfg, v, run_dir, true, dp); });
 }
 
 }  // namespace graspvs
