@@ -9,7 +9,7 @@
 namespace graspvs {
 namespace {
 
-torch::Tensor Identity(const torch::Tensor& t) { return t * 1; }  // differentiable, a world of one
+const AllReduceSum kWorldOfOne = [](torch::Tensor&) {};  // the sum over one rank
 
 TEST(BatchScope, BatchNormOverTheWorldIsLibTorchsOnTheCountedSamples) {
   torch::manual_seed(5);
@@ -26,7 +26,7 @@ TEST(BatchScope, BatchNormOverTheWorldIsLibTorchsOnTheCountedSamples) {
   const torch::Tensor x = (torch::randn({5, 7, 6, 4}) * 3 + 1).requires_grad_();
   const torch::Tensor w = torch::randn({3, 7, 6, 4});  // a loss on the 3 counted samples only
   BatchScope scope;
-  scope.all_reduce_sum = Identity;
+  scope.all_reduce_sum = &kWorldOfOne;
   scope.counted = 3;
   torch::Tensor y;
   {

@@ -18,13 +18,13 @@ namespace {
 
 // 193 training crops (seed 3) in batches of 64: three full batches and one of a single crop, so a
 // rank of two or three holds nothing of the last batch, and with three the slices are uneven
-// (21, 21, 22): every padding path runs. optim.eps 0.01: with the default 1e-7 Nadam's first steps
-// are sign(gradient), so a gradient of float noise (a conv bias before batch norm) steps by the
-// whole rate either way, and the runs part after two steps for rounding alone.
+// (21, 21, 22): every padding path runs. optim.eps 0.01 and lr 0.0005: with the default 1e-7 Nadam's
+// first steps are sign(gradient), so a gradient of float noise (a conv bias before batch norm)
+// steps by the whole rate either way, and the runs part after two steps for rounding alone.
 std::string Tiny(const std::string& extra = "") {
   return "--set data.root=" + test::SampleDir() +
          " --set crop.out_size=64 --set crop.stride=160 --set train.batch_size=64 --set train.epochs=2"
-         " --set train.log_every=1 --set seed=3 --set optim.eps=0.01 " + extra;
+         " --set train.log_every=1 --set seed=3 --set optim.eps=0.01 --set optim.lr=0.0005 " + extra;
 }
 
 struct Step {
@@ -66,7 +66,7 @@ TEST(DataParallel, TwoAndThreeProcessesTrainAsOneOnTheSameGlobalBatch) {
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const std::vector<Step> s = Steps(run);
     ASSERT_EQ(s.size(), ref.size());
-    ExpectSameLosses(ref, s, 0, 6);  // through the single-crop batch and two steps on its gradient
+    ExpectSameLosses(ref, s, 0, 7);  // through the single-crop batch and three steps on its gradient
     // One answer and one writer for the world: a single JSON object, one log of the run.
     const auto j = nlohmann::json::parse(r.out);  // throws on two objects
     EXPECT_EQ(j["steps"], 8);
@@ -113,7 +113,7 @@ TEST(DataParallel, ResumesWithAnotherNumberOfProcesses) {
   for (const std::string& run : {a, b}) {
     const std::vector<Step> s = Steps(run);
     ASSERT_EQ(s.size(), ref.size()) << run;
-    ExpectSameLosses(ref, s, 0, 6);
+    ExpectSameLosses(ref, s, 0, 7);
   }
 }
 
@@ -136,10 +136,13 @@ TEST(DataParallel, AKilledRankStopsTheOthersAndTheRunResumes) {
   EXPECT_LE(seconds, 15) << "the launcher waited for the others too long";  // 10 s grace at most
   EXPECT_NE(r.err.find("rank 1 was killed by signal 9"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("--resume"), std::string::npos) << r.err;
-  // The run goes on from its last checkpoint, on one process.
-  const auto again = test::RunGraspvs("--threads 1 train --resume " + run + " --set train.epochs=2");
+  // The run goes on from its last checkpoint, on one process, to the end of the epoch after next.
+  const size_t logged = Steps(run).size();
+  ASSERT_GE(logged, 3u);
+  const size_t epochs = logged / 4 + 2;
+  const auto again = test::RunGraspvs("--threads 1 train --resume " + run + " --set train.epochs=" + std::to_string(epochs));
   EXPECT_EQ(again.exit_code, 0) << again.err;
-  EXPECT_EQ(Steps(run).size(), 8u);
+  EXPECT_EQ(Steps(run).size(), 4 * epochs);
 }
 
 TEST(DataParallel, RanksWithDifferentConfigsAreRefusedBeforeAnythingIsWritten) {

@@ -14,10 +14,13 @@
 
 namespace graspvs {
 
+// Sums a tensor in place over the ranks (every rank calls it in the same order).
+using AllReduceSum = std::function<void(torch::Tensor&)>;
+
 struct BatchScope {
-  // The sum over ranks of a tensor every rank passes, differentiable (its gradient is the sum over
-  // ranks of the gradients). Null: this process holds the whole batch.
-  std::function<torch::Tensor(const torch::Tensor&)> all_reduce_sum;
+  // The ranks' sum; must outlive the backward pass (batch norm's backward sums too). Null: this
+  // process holds the whole batch.
+  const AllReduceSum* all_reduce_sum = nullptr;
   // The first `counted` samples are the rank's share; the rest only pad it so that every rank runs
   // every step (they enter no statistic and no loss). -1: all count.
   int64_t counted = -1;
@@ -40,7 +43,9 @@ class BatchScopeGuard {
 };
 
 // bn(x), in training mode under a scope with all_reduce_sum: the batch's statistics over every
-// rank's counted samples, and the running statistics updated as LibTorch's with them.
+// rank's counted samples (one sum in the forward pass, one in the backward), the running
+// statistics updated as LibTorch's with them. LibTorch's fused kernels do the elementwise work,
+// so it needs no more memory than LibTorch's own layer.
 torch::Tensor BatchNorm(torch::nn::BatchNorm2dImpl& bn, const torch::Tensor& x);
 // drop(x), in training mode under a scope with dropout keys: each sample's mask from its key.
 torch::Tensor Dropout(torch::nn::DropoutImpl& drop, const torch::Tensor& x);

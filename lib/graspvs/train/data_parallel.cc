@@ -18,15 +18,18 @@ struct DataParallel::Impl {
   c10::intrusive_ptr<c10d::ProcessGroupGloo> group;
   double timeout_seconds = 0;
   int rank = 0;
+  double sync_seconds = 0;
 
   // A collective that fails (a rank died, or stopped answering) is the run's end: one message.
   void AllReduce(torch::Tensor& t) {
     std::vector<torch::Tensor> ts = {t};
+    const auto t0 = std::chrono::steady_clock::now();
     try {
       group->allreduce(ts)->wait();
     } catch (const std::exception& e) {
       throw Error(Lost(e.what()));
     }
+    sync_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
   std::string Lost(const std::string& what) const {
     std::string first = what.substr(0, what.find('\n'));
@@ -48,22 +51,6 @@ std::string FirstDifference(const std::string& a, const std::string& b) {
       return "line " + std::to_string(line) + ": rank 0 has '" + (ea ? "" : la) + "', this rank '" + (eb ? "" : lb) + "'";
   }
 }
-
-struct AllReduceSumFunction : torch::autograd::Function<AllReduceSumFunction> {
-  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, torch::Tensor x, int64_t impl) {
-    ctx->saved_data["impl"] = impl;
-    torch::Tensor y = x.detach().contiguous().clone();
-    reinterpret_cast<DataParallel::Impl*>(impl)->AllReduce(y);
-    return y;
-  }
-  static torch::autograd::tensor_list backward(torch::autograd::AutogradContext* ctx,
-                                               torch::autograd::tensor_list grads) {
-    auto* impl = reinterpret_cast<DataParallel::Impl*>(ctx->saved_data["impl"].toInt());
-    torch::Tensor g = grads[0].contiguous().clone();
-    impl->AllReduce(g);
-    return {g, torch::Tensor()};
-  }
-};
 
 }  // namespace
 
@@ -151,8 +138,15 @@ double DataParallel::AllReduceGradients(torch::nn::Module& model, double loss) {
   return buffer[offset].item<double>();
 }
 
-torch::Tensor DataParallel::AllReduceSum(const torch::Tensor& t) {
-  return AllReduceSumFunction::apply(t, reinterpret_cast<int64_t>(impl_.get()));
+void DataParallel::AllReduceInPlace(torch::Tensor& t) {
+  TORCH_CHECK(t.is_contiguous(), "AllReduceInPlace: a contiguous tensor is expected");
+  impl_->AllReduce(t);
+}
+
+double DataParallel::TakeSyncSeconds() {
+  const double s = impl_->sync_seconds;
+  impl_->sync_seconds = 0;
+  return s;
 }
 
 void DataParallel::Barrier() {

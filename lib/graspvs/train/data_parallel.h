@@ -30,9 +30,11 @@ class DataParallel {
   // Sums every parameter's gradient over the ranks (a missing one counts as zeros) and `loss`
   // with them; returns the summed loss. Each rank's loss is its share of the global batch's.
   double AllReduceGradients(torch::nn::Module& model, double loss);
-  // The sum over ranks, differentiable: its gradient is the sum over ranks of the gradients.
-  torch::Tensor AllReduceSum(const torch::Tensor& t);
+  // Sums `t` (dense, CPU) in place over the ranks: batch norm's statistics (models/batch_scope.h).
+  void AllReduceInPlace(torch::Tensor& t);
   void Barrier();
+  // Seconds spent in collectives since the last call (a step's: waiting for the slowest rank included).
+  double TakeSyncSeconds();
 
   struct Impl;  // the store and the group (data_parallel.cc)
 

@@ -34,6 +34,7 @@ class GraspTask : public TrainTask {
   GraspTask(const GraspTrainConfig& cfg, const CornellDataset& ds, const ImageCache& cache,
             const Splits& splits, DataParallel* dp)
       : cfg_(cfg), ds_(ds), cache_(cache), dp_(dp) {
+    if (dp_) all_reduce_ = [this](torch::Tensor& t) { dp_->AllReduceInPlace(t); };
     model_ = GraspModels().Build(cfg.model.name, cfg.model);
     weights_ = GraspOutputWeights(cfg.codec.Dims(), cfg.weight_position, cfg.weight_size, cfg.weight_angle);
     train_index_ = BuildCropIndex(ds, ImageIndices(ds, splits.train), cfg.crop);
@@ -75,7 +76,7 @@ class GraspTask : public TrainTask {
     const torch::Tensor x = InputTensor(current_.images.data(), current_.size, current_.side, current_.side);
     const int counted = plan_.counted.at(current_.index), global = plan_.global.at(current_.index);
     BatchScope scope;
-    if (dp_) scope.all_reduce_sum = [this](const torch::Tensor& t) { return dp_->AllReduceSum(t); };
+    if (dp_) scope.all_reduce_sum = &all_reduce_;
     scope.counted = counted;
     for (int64_t instance : current_.instances)
       scope.dropout_keys.push_back(Rng::Derive(dropout_seed_, static_cast<uint64_t>(instance)));
@@ -134,6 +135,7 @@ class GraspTask : public TrainTask {
   torch::Tensor weights_;  // train.weight_*; undefined: the plain MSE
   std::vector<CropInstance> train_index_, val_index_;
   DataParallel* dp_;  // null: one process
+  AllReduceSum all_reduce_;  // dp_'s sum, for batch norm (alive through the backward pass)
   ShardPlan plan_;
   uint64_t dropout_seed_ = 0;
   std::unique_ptr<GraspBatchPrefetcher> prefetch_;

@@ -74,10 +74,11 @@ class MetricsHook : public Hook {
   }
   void AfterStep(Trainer& t) override {
     const TrainState& s = t.state();
-    const nlohmann::json j = {{"kind", "step"},        {"step", s.step},
-                              {"epoch", s.epoch},      {"loss", s.loss},
-                              {"lr", Lr(t)},           {"batch_size", s.batch_size},
-                              {"seconds", s.step_seconds}, {"data_seconds", s.data_seconds}};
+    nlohmann::json j = {{"kind", "step"},        {"step", s.step},
+                        {"epoch", s.epoch},      {"loss", s.loss},
+                        {"lr", Lr(t)},           {"batch_size", s.batch_size},
+                        {"seconds", s.step_seconds}, {"data_seconds", s.data_seconds}};
+    if (s.world_size > 1) j["sync_seconds"] = s.sync_seconds;
     out_ << j.dump() << '\n';
     out_.flush();
   }

@@ -151,7 +151,7 @@ void RunWorkers(int nproc, const std::vector<std::string>& args, double grace_se
         if (p > 0) ::kill(p, SIGTERM);
       terminated = true;
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));  // a watcher, not a spinner
   }
   sigaction(SIGINT, &old_int, nullptr);
   sigaction(SIGTERM, &old_term, nullptr);

@@ -17,6 +17,11 @@ Trainer::Trainer(TrainTask& task, torch::optim::Optimizer& optimizer, int epochs
   state_.batches_per_epoch = task.BatchesPerEpoch();
 }
 
+void Trainer::SetDataParallel(DataParallel* dp) {
+  dp_ = dp;
+  state_.world_size = dp ? dp->world_size() : 1;
+}
+
 void Trainer::Train() {
   using Clock = std::chrono::steady_clock;
   for (auto& h : hooks_) h->BeforeTrain(*this);
@@ -39,6 +44,7 @@ void Trainer::Train() {
                     std::to_string(state_.step + 1) + " (try a lower optim.lr)");
       state_.batch_size = batch_size;
       state_.data_seconds = task_.LastDataWaitSeconds();
+      if (dp_) state_.sync_seconds = dp_->TakeSyncSeconds();
       ++state_.step;
       ++state_.batch_in_epoch;
       const auto t1 = Clock::now();

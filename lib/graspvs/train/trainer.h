@@ -43,6 +43,8 @@ struct TrainState {
   int batch_size = 0;
   double step_seconds = 0;      // wall time of the last step, data wait included
   double data_seconds = 0;      // of which waiting for the loader
+  double sync_seconds = 0;      // and, data-parallel, in the collectives (waiting for the other ranks included)
+  int world_size = 1;
   // Per epoch, set by the loop.
   double epoch_loss = 0;        // mean training loss of the epoch
   nlohmann::json val;           // the task's Validate() of the last epoch
@@ -67,7 +69,7 @@ class Trainer {
   void AddHook(std::unique_ptr<Hook> hook) { hooks_.push_back(std::move(hook)); }
   // Data-parallel: each step's gradients and loss are summed over the ranks before the optimiser
   // steps (the task's losses are its rank's share of the global batch's). Null: one process.
-  void SetDataParallel(DataParallel* dp) { dp_ = dp; }
+  void SetDataParallel(DataParallel* dp);
   void Train();
 
   TrainTask& task() { return task_; }

@@ -29,6 +29,7 @@ class VsTask : public TrainTask {
  public:
   VsTask(const VsTrainConfig& cfg, const VsData& data, const VsViewCache& cache, DataParallel* dp)
       : cfg_(cfg), data_(data), cache_(cache), dp_(dp) {
+    if (dp_) all_reduce_ = [this](torch::Tensor& t) { dp_->AllReduceInPlace(t); };
     model_ = VsModels().Build(cfg.model_name, cfg.model);
     if (data.splits.train.empty()) throw DataError(data.ds.root + ": the train split has no pair");
   }
@@ -60,7 +61,7 @@ class VsTask : public TrainTask {
     const torch::Tensor c = InputTensor(batch_.current.data(), batch_.size, batch_.height, batch_.width);
     torch::Tensor y = torch::from_blob(batch_.targets.data(), {batch_.size, 6});
     BatchScope scope;
-    if (dp_) scope.all_reduce_sum = [this](const torch::Tensor& t) { return dp_->AllReduceSum(t); };
+    if (dp_) scope.all_reduce_sum = &all_reduce_;
     scope.counted = counted;
     for (int64_t i = begin; i < end; ++i)
       scope.dropout_keys.push_back(Rng::Derive(dropout_seed_, static_cast<uint64_t>(plan_.order[i])));
@@ -100,6 +101,7 @@ class VsTask : public TrainTask {
   const VsViewCache& cache_;
   std::shared_ptr<VsNetImpl> model_;
   DataParallel* dp_;  // null: one process
+  AllReduceSum all_reduce_;  // dp_'s sum, for batch norm (alive through the backward pass)
   ShardPlan plan_;
   uint64_t dropout_seed_ = 0;
   int64_t next_batch_ = 0;
