@@ -57,5 +57,22 @@ TEST(ImageIo, ThePixelLimitComesBeforeDecoding) {
   EXPECT_THROW(ReadImage(t / "missing.png"), DataError);
 }
 
+// Only the formats graspvs reads reach OpenCV: a DICOM file (GDCM's parser crashed on one that
+// fuzz_image made) is refused by its first bytes, and the message names what is read.
+TEST(ImageIo, FormatsBeyondTheListAreRefusedBeforeOpenCV) {
+  std::string dicom(128, '\0');
+  dicom += "DICM";
+  dicom += std::string(64, '\xff');
+  const std::string msg = test::ErrorMessage<DataError>([&] { DecodeImage(dicom, "scan.dcm"); });
+  EXPECT_NE(msg.find("scan.dcm: not an image OpenCV can decode (graspvs reads PNG, JPEG, BMP, TIFF, PNM and WebP)"),
+            std::string::npos) << msg;
+  std::vector<uchar> buf;
+  const cv::Mat img(6, 5, CV_8UC3, cv::Scalar(10, 20, 30));
+  for (const char* ext : {".bmp", ".tiff", ".ppm", ".jpg", ".webp"}) {
+    ASSERT_TRUE(cv::imencode(ext, img, buf)) << ext;
+    EXPECT_EQ(DecodeImage(std::string(buf.begin(), buf.end()), ext).size(), cv::Size(5, 6)) << ext;
+  }
+}
+
 }  // namespace
 }  // namespace graspvs

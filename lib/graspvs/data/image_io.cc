@@ -20,6 +20,17 @@ uint32_t Big32(const std::string& b, size_t at) {
          (uint32_t(uint8_t(b[at + 2])) << 8) | uint32_t(uint8_t(b[at + 3]));
 }
 uint32_t Big16(const std::string& b, size_t at) { return (uint32_t(uint8_t(b[at])) << 8) | uint8_t(b[at + 1]); }
+
+// The formats graspvs hands to OpenCV, by their first bytes. OpenCV would try every decoder it was
+// built with, DICOM (GDCM) and others among them, whose parsers are not ours to trust with outside
+// input (fuzz_image found a crash inside GDCM).
+bool IsReadableFormat(const std::string& b) {
+  auto starts = [&](const char* magic, size_t n) { return b.size() >= n && b.compare(0, n, magic, n) == 0; };
+  if (starts("\x89PNG\r\n\x1a\n", 8) || starts("\xFF\xD8\xFF", 3) || starts("BM", 2)) return true;
+  if (starts("II*\0", 4) || starts("MM\0*", 4)) return true;                           // TIFF
+  if (b.size() >= 2 && b[0] == 'P' && b[1] >= '1' && b[1] <= '6') return true;            // PNM
+  return b.size() >= 12 && b.compare(0, 4, "RIFF") == 0 && b.compare(8, 4, "WEBP") == 0;  // WebP
+}
 }  // namespace
 
 int64_t MaxImagePixels() { return g_max_pixels.load(); }
@@ -85,6 +96,8 @@ cv::Mat DecodeImage(const std::string& bytes, const std::string& path) {
                     std::to_string(MaxImagePixels()) + " (graspvs --max-image-pixels N)");
   cv::Mat img;
   if (DecodePngFast(bytes, &img)) return img;  // the header's size was checked above
+  if (!IsReadableFormat(bytes))
+    throw DataError(path + ": not an image OpenCV can decode (graspvs reads PNG, JPEG, BMP, TIFF, PNM and WebP)");
   try {
     img = cv::imdecode(cv::Mat(1, static_cast<int>(bytes.size()), CV_8U, const_cast<char*>(bytes.data())),
                        cv::IMREAD_COLOR);
