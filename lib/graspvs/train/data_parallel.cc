@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "graspvs/common/error.h"
+#include "graspvs/common/rng.h"
 
 namespace graspvs {
 
@@ -126,7 +127,7 @@ double DataParallel::AllReduceGradients(torch::nn::Module& model, double loss) {
     if (!p.grad().defined()) p.mutable_grad() = torch::zeros_like(p);
     flat.push_back(p.grad().reshape(-1));
   }
-  flat.push_back(torch::full({1}, loss, torch::kFloat64).to(torch::kFloat));
+  flat.push_back(torch::full({1}, loss));
   torch::Tensor buffer = torch::cat(flat);
   impl_->AllReduce(buffer);
   int64_t offset = 0;
@@ -149,9 +150,31 @@ double DataParallel::TakeSyncSeconds() {
   return s;
 }
 
-void DataParallel::Barrier() {
-  torch::Tensor t = torch::zeros({1});
-  impl_->AllReduce(t);
+RankShare::RankShare(DataParallel* dp, int batch_size, uint64_t seed) : dp_(dp), batch_size_(batch_size), seed_(seed) {
+  if (dp_) all_reduce_ = [this](torch::Tensor& t) { dp_->AllReduceInPlace(t); };
+}
+
+void RankShare::BeginEpoch(const std::vector<int64_t>& order, int epoch) {
+  plan_ = PlanShard(order, batch_size_, dp_ ? dp_->rank() : 0, dp_ ? dp_->world_size() : 1);
+  dropout_seed_ = Rng::Derive(seed_ ^ 0xD5A2u, static_cast<uint64_t>(epoch));
+}
+
+torch::Tensor RankShare::Forward(int64_t b, const std::vector<int64_t>& samples,
+                                 const std::function<torch::Tensor()>& forward) {
+  BatchScope scope;
+  if (dp_) scope.all_reduce_sum = &all_reduce_;
+  scope.counted = plan_.counted.at(b);
+  for (int64_t id : samples) scope.dropout_keys.push_back(Rng::Derive(dropout_seed_, static_cast<uint64_t>(id)));
+  const BatchScopeGuard guard(&scope);
+  return forward();
+}
+
+torch::Tensor RankShare::Loss(int64_t b, const torch::Tensor& pred,
+                              const std::function<torch::Tensor(int64_t)>& loss_of) const {
+  const int counted = plan_.counted.at(b), global = plan_.global.at(b);
+  if (counted == 0) return pred.sum() * 0;  // only pads this batch: no loss, every collective
+  const torch::Tensor loss = loss_of(counted);
+  return counted < global ? loss * (static_cast<double>(counted) / global) : loss;
 }
 
 }  // namespace graspvs

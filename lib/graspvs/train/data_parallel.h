@@ -8,9 +8,13 @@
 
 #include <torch/nn/module.h>
 
+#include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
+#include "graspvs/data/shard.h"
+#include "graspvs/models/batch_scope.h"
 #include "graspvs/train/launch.h"
 
 namespace graspvs {
@@ -32,7 +36,6 @@ class DataParallel {
   double AllReduceGradients(torch::nn::Module& model, double loss);
   // Sums `t` (dense, CPU) in place over the ranks: batch norm's statistics (models/batch_scope.h).
   void AllReduceInPlace(torch::Tensor& t);
-  void Barrier();
   // Seconds spent in collectives since the last call (a step's: waiting for the slowest rank included).
   double TakeSyncSeconds();
 
@@ -42,6 +45,35 @@ class DataParallel {
   std::unique_ptr<Impl> impl_;
   int rank_ = 0;
   int world_size_ = 1;
+};
+
+// Whether this process writes the run folder: alone, or rank 0 of a world.
+inline bool WritesRunFolder(const DataParallel* dp) { return !dp || dp->rank() == 0; }
+
+// What a training task does for its rank, the same for every network: its share of each epoch's
+// global batches (data/shard.h), the forward under the batch scope (batch norm over the ranks,
+// dropout keyed by (seed, epoch, sample)), and its share of the global batch's loss. Alone
+// (dp null) the share is the whole batch and the loss is the task's own.
+class RankShare {
+ public:
+  RankShare(DataParallel* dp, int batch_size, uint64_t seed);
+  // The epoch's order as one process would use it (a function of seed and epoch).
+  void BeginEpoch(const std::vector<int64_t>& order, int epoch);
+  const ShardPlan& plan() const { return plan_; }
+  // forward() on batch `b`, whose entries are `samples` (ids in the order: their dropout keys).
+  torch::Tensor Forward(int64_t b, const std::vector<int64_t>& samples, const std::function<torch::Tensor()>& forward);
+  // loss_of(counted) is the mean loss of the first `counted` entries of batch `b`: returned as
+  // this rank's share of the global batch's mean (a rank with no entry: 0, yet a graph that
+  // runs every collective of the backward pass). `pred` is Forward's result.
+  torch::Tensor Loss(int64_t b, const torch::Tensor& pred, const std::function<torch::Tensor(int64_t)>& loss_of) const;
+
+ private:
+  DataParallel* dp_;
+  int batch_size_;
+  uint64_t seed_;
+  AllReduceSum all_reduce_;  // dp_'s sum, for batch norm (alive through the backward pass)
+  ShardPlan plan_;
+  uint64_t dropout_seed_ = 0;
 };
 
 }  // namespace graspvs

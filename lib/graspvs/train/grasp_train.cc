@@ -11,11 +11,9 @@
 #include "graspvs/common/rng.h"
 #include "graspvs/data/cornell.h"
 #include "graspvs/data/grasp_batches.h"
-#include "graspvs/data/shard.h"
 #include "graspvs/data/splits.h"
 #include "graspvs/data/summary.h"
 #include "graspvs/eval/grasp_eval.h"
-#include "graspvs/models/batch_scope.h"
 #include "graspvs/models/grasp_net.h"
 #include "graspvs/models/tensor_io.h"
 #include "graspvs/train/checkpoint.h"
@@ -33,8 +31,7 @@ class GraspTask : public TrainTask {
  public:
   GraspTask(const GraspTrainConfig& cfg, const CornellDataset& ds, const ImageCache& cache,
             const Splits& splits, DataParallel* dp)
-      : cfg_(cfg), ds_(ds), cache_(cache), dp_(dp) {
-    if (dp_) all_reduce_ = [this](torch::Tensor& t) { dp_->AllReduceInPlace(t); };
+      : cfg_(cfg), ds_(ds), cache_(cache), share_(dp, cfg.train.batch_size, cfg.seed) {
     model_ = GraspModels().Build(cfg.model.name, cfg.model);
     weights_ = GraspOutputWeights(cfg.codec.Dims(), cfg.weight_position, cfg.weight_size, cfg.weight_angle);
     train_index_ = BuildCropIndex(ds, ImageIndices(ds, splits.train), cfg.crop);
@@ -57,9 +54,7 @@ class GraspTask : public TrainTask {
     std::iota(order.begin(), order.end(), 0);
     Rng rng(cfg_.seed * 0x9E3779B97F4A7C15ull + static_cast<uint64_t>(epoch) + 1);
     rng.Shuffle(order);  // a function of (seed, epoch) only: resume sees the same order
-    // This rank's part of every global batch (all of it alone); dropout keyed by (seed, epoch, instance).
-    plan_ = PlanShard(order, cfg_.train.batch_size, dp_ ? dp_->rank() : 0, dp_ ? dp_->world_size() : 1);
-    dropout_seed_ = Rng::Derive(cfg_.seed ^ 0xD5A2u, static_cast<uint64_t>(epoch));
+    share_.BeginEpoch(order, epoch);  // this rank's part of every global batch (all of it alone)
     prefetch_.reset();
     GraspSampling sampling;
     sampling.crop = cfg_.crop;
@@ -67,29 +62,20 @@ class GraspTask : public TrainTask {
     sampling.codec = cfg_.codec;
     sampling.epoch = epoch;
     sampling.all_targets = cfg_.target == "nearest";
-    prefetch_ = std::make_unique<GraspBatchPrefetcher>(ds_, cache_, train_index_, plan_.order,
-                                                       plan_.local_batch, sampling,
+    prefetch_ = std::make_unique<GraspBatchPrefetcher>(ds_, cache_, train_index_, share_.plan().order,
+                                                       share_.plan().local_batch, sampling,
                                                        cfg_.train.loader_workers, first_batch);
   }
   bool NextLoss(torch::Tensor* loss, int* batch_size) override {
     if (!prefetch_->Next(&current_)) return false;  // current_ backs the input until next call
     const torch::Tensor x = InputTensor(current_.images.data(), current_.size, current_.side, current_.side);
-    const int counted = plan_.counted.at(current_.index), global = plan_.global.at(current_.index);
-    BatchScope scope;
-    if (dp_) scope.all_reduce_sum = &all_reduce_;
-    scope.counted = counted;
-    for (int64_t instance : current_.instances)
-      scope.dropout_keys.push_back(Rng::Derive(dropout_seed_, static_cast<uint64_t>(instance)));
-    torch::Tensor pred;
-    {
-      const BatchScopeGuard guard(&scope);
-      pred = model_->forward(x);
-    }
-    *batch_size = global;
-    if (counted == 0) {  // a rank that only pads this batch: no loss, but every collective of the step
-      *loss = pred.sum() * 0;
-      return true;
-    }
+    const torch::Tensor pred = share_.Forward(current_.index, current_.instances, [&] { return model_->forward(x); });
+    *batch_size = share_.plan().global.at(current_.index);
+    *loss = share_.Loss(current_.index, pred, [&](int64_t counted) { return CropLoss(pred, counted); });
+    return true;
+  }
+  // The mean loss of the first `counted` crops of the current batch.
+  torch::Tensor CropLoss(torch::Tensor pred, int64_t counted) {
     // [B, P, D]: the positives a crop may be trained toward (train.target nearest), else its one target.
     torch::Tensor positives =
         current_.max_targets > 0
@@ -99,19 +85,15 @@ class GraspTask : public TrainTask {
       pred = pred.narrow(0, 0, counted);
       positives = positives.narrow(0, 0, counted);
     }
-    if (cfg_.model.hypotheses > 1) {  // K rectangles, winner-takes-all or by cell
-      *loss = cfg_.hypothesis_assign == "cell"
-                  ? HypothesesCellLoss(pred, positives, cfg_.model.hypotheses, cfg_.hypothesis_score_weight, weights_)
-                  : HypothesesLoss(pred, positives, cfg_.model.hypotheses, cfg_.hypothesis_relax,
-                                   cfg_.hypothesis_score_weight, weights_);
-    } else if (current_.max_targets > 0 || weights_.defined()) {
+    if (cfg_.model.hypotheses > 1)  // K rectangles, winner-takes-all or by cell
+      return cfg_.hypothesis_assign == "cell"
+                 ? HypothesesCellLoss(pred, positives, cfg_.model.hypotheses, cfg_.hypothesis_score_weight, weights_)
+                 : HypothesesLoss(pred, positives, cfg_.model.hypotheses, cfg_.hypothesis_relax,
+                                  cfg_.hypothesis_score_weight, weights_);
+    if (current_.max_targets > 0 || weights_.defined())
       // The positive the net is closest to; with one positive, that positive (weighted MSE).
-      *loss = NearestTargetLoss(pred, positives, weights_);
-    } else {
-      *loss = torch::mse_loss(pred, positives.squeeze(1));  // the paper's loss
-    }
-    if (counted < global) *loss = *loss * (static_cast<double>(counted) / global);  // the rank's share
-    return true;
+      return NearestTargetLoss(pred, positives, weights_);
+    return torch::mse_loss(pred, positives.squeeze(1));  // the paper's loss
   }
   double LastDataWaitSeconds() const override { return prefetch_ ? prefetch_->LastWaitSeconds() : 0; }
   nlohmann::json Validate() override {
@@ -134,10 +116,7 @@ class GraspTask : public TrainTask {
   GraspNet model_{nullptr};
   torch::Tensor weights_;  // train.weight_*; undefined: the plain MSE
   std::vector<CropInstance> train_index_, val_index_;
-  DataParallel* dp_;  // null: one process
-  AllReduceSum all_reduce_;  // dp_'s sum, for batch norm (alive through the backward pass)
-  ShardPlan plan_;
-  uint64_t dropout_seed_ = 0;
+  RankShare share_;  // this process's part of each batch (all of it alone)
   std::unique_ptr<GraspBatchPrefetcher> prefetch_;
   GraspBatch current_;
 };
@@ -147,7 +126,7 @@ class GraspTask : public TrainTask {
 nlohmann::json Run(const Config& cfg, const GraspTrainConfig& g, const std::string& run_dir, bool resume,
                    DataParallel* dp) {
   const auto t0 = std::chrono::steady_clock::now();
-  const bool writer = !dp || dp->rank() == 0;
+  const bool writer = WritesRunFolder(dp);
   const std::string splits_path = run_dir + "/splits.json";
   std::optional<LogFile> log;
   if (writer) log.emplace(run_dir + "/train.log");

@@ -79,7 +79,7 @@ WorldEnv WorldEnv::FromEnvironment() {
 
 void RunWorkers(int nproc, const std::vector<std::string>& args, double grace_seconds) {
   if (nproc < 1) throw OptionError("--nproc must be at least 1, got " + std::to_string(nproc));
-  if (std::getenv("WORLD_SIZE") && WorldEnv::FromEnvironment().distributed())
+  if (WorldEnv::FromEnvironment().distributed())
     throw OptionError("--nproc inside a data-parallel world (WORLD_SIZE is set): give one or the other");
   const std::string port = std::to_string(FreePort());
   std::vector<pid_t> pids;

@@ -138,9 +138,9 @@ TrainState RunTrainer(TrainTask& task, torch::optim::Optimizer& optimizer, const
     LoadCheckpointWeights(path, *task.model());
     spdlog::info("weights from {}", path);
   }
-  const bool writer = !dp || dp->rank() == 0;
+  const bool writer = WritesRunFolder(dp);
   if (dp)
-    spdlog::info("data-parallel: rank 0 of {} processes, global batch {} ({} a process)", dp->world_size(),
+    spdlog::info("data-parallel: rank {} of {} processes, global batch {} ({} a process)", dp->rank(), dp->world_size(),
                  t.batch_size, (t.batch_size + dp->world_size() - 1) / dp->world_size());
   if (writer) trainer.AddHook(MakeMetricsHook(run_dir));
   if (writer) trainer.AddHook(MakeCheckpointHook(run_dir, cfg.Dump(), t.checkpoint_every));

@@ -9,10 +9,8 @@
 
 #include "graspvs/common/error.h"
 #include "graspvs/common/rng.h"
-#include "graspvs/data/shard.h"
 #include "graspvs/data/vs_batches.h"
 #include "graspvs/eval/vs_eval.h"
-#include "graspvs/models/batch_scope.h"
 #include "graspvs/models/grasp_net.h"
 #include "graspvs/models/vs_nets.h"
 #include "graspvs/models/tensor_io.h"
@@ -28,8 +26,7 @@ namespace {
 class VsTask : public TrainTask {
  public:
   VsTask(const VsTrainConfig& cfg, const VsData& data, const VsViewCache& cache, DataParallel* dp)
-      : cfg_(cfg), data_(data), cache_(cache), dp_(dp) {
-    if (dp_) all_reduce_ = [this](torch::Tensor& t) { dp_->AllReduceInPlace(t); };
+      : cfg_(cfg), data_(data), cache_(cache), share_(dp, cfg.train.batch_size, cfg.seed) {
     model_ = VsModels().Build(cfg.model_name, cfg.model);
     if (data.splits.train.empty()) throw DataError(data.ds.root + ": the train split has no pair");
   }
@@ -43,41 +40,27 @@ class VsTask : public TrainTask {
     std::iota(order.begin(), order.end(), 0);
     Rng rng(cfg_.seed * 0x9E3779B97F4A7C15ull + static_cast<uint64_t>(epoch) + 1);
     rng.Shuffle(order);  // a function of (seed, epoch) only: resume sees the same order
-    // This rank's part of every global batch (all of it alone); dropout keyed by (seed, epoch, pair).
-    plan_ = PlanShard(order, cfg_.train.batch_size, dp_ ? dp_->rank() : 0, dp_ ? dp_->world_size() : 1);
-    dropout_seed_ = Rng::Derive(cfg_.seed ^ 0xD5A2u, static_cast<uint64_t>(epoch));
+    share_.BeginEpoch(order, epoch);  // this rank's part of every global batch (all of it alone)
     next_batch_ = first_batch;
   }
   bool NextLoss(torch::Tensor* loss, int* batch_size) override {
-    if (next_batch_ >= plan_.NumBatches()) return false;
-    const int64_t begin = next_batch_ * plan_.local_batch;
-    const int64_t end = std::min<int64_t>(begin + plan_.local_batch, plan_.order.size());
-    const int counted = plan_.counted[next_batch_], global = plan_.global[next_batch_];
+    const ShardPlan& plan = share_.plan();
+    if (next_batch_ >= plan.NumBatches()) return false;
+    const int64_t b = next_batch_++;
+    const int64_t begin = b * plan.local_batch;
+    const int64_t end = std::min<int64_t>(begin + plan.local_batch, plan.order.size());
     const auto t0 = std::chrono::steady_clock::now();
-    FillVsBatch(data_.ds, cache_, data_.splits.train, plan_.order, begin, end, cfg_.scale, &batch_);
+    FillVsBatch(data_.ds, cache_, data_.splits.train, plan.order, begin, end, cfg_.scale, &batch_);
     wait_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    ++next_batch_;
     const torch::Tensor d = InputTensor(batch_.desired.data(), batch_.size, batch_.height, batch_.width);
     const torch::Tensor c = InputTensor(batch_.current.data(), batch_.size, batch_.height, batch_.width);
-    torch::Tensor y = torch::from_blob(batch_.targets.data(), {batch_.size, 6});
-    BatchScope scope;
-    if (dp_) scope.all_reduce_sum = &all_reduce_;
-    scope.counted = counted;
-    for (int64_t i = begin; i < end; ++i)
-      scope.dropout_keys.push_back(Rng::Derive(dropout_seed_, static_cast<uint64_t>(plan_.order[i])));
-    torch::Tensor pred;
-    {
-      const BatchScopeGuard guard(&scope);
-      pred = model_->forward(d, c);
-    }
-    *batch_size = global;
-    if (counted == 0) {  // a rank that only pads this batch: no loss, but every collective of the step
-      *loss = pred.sum() * 0;
-      return true;
-    }
-    if (counted < batch_.size) pred = pred.narrow(0, 0, counted), y = y.narrow(0, 0, counted);
-    *loss = VsLoss(pred, y, cfg_.loss, cfg_.loss_floor);
-    if (counted < global) *loss = *loss * (static_cast<double>(counted) / global);  // the rank's share
+    const torch::Tensor y = torch::from_blob(batch_.targets.data(), {batch_.size, 6});
+    const std::vector<int64_t> pairs(plan.order.begin() + begin, plan.order.begin() + end);
+    const torch::Tensor pred = share_.Forward(b, pairs, [&] { return model_->forward(d, c); });
+    *batch_size = plan.global.at(b);
+    *loss = share_.Loss(b, pred, [&](int64_t counted) {
+      return VsLoss(pred.narrow(0, 0, counted), y.narrow(0, 0, counted), cfg_.loss, cfg_.loss_floor);
+    });
     return true;
   }
   // Filling a batch is a copy and a few poses: done inline, and reported as the data wait.
@@ -100,10 +83,7 @@ class VsTask : public TrainTask {
   const VsData& data_;
   const VsViewCache& cache_;
   std::shared_ptr<VsNetImpl> model_;
-  DataParallel* dp_;  // null: one process
-  AllReduceSum all_reduce_;  // dp_'s sum, for batch norm (alive through the backward pass)
-  ShardPlan plan_;
-  uint64_t dropout_seed_ = 0;
+  RankShare share_;  // this process's part of each batch (all of it alone)
   int64_t next_batch_ = 0;
   VsBatch batch_;
   double wait_ = 0;
@@ -114,7 +94,7 @@ class VsTask : public TrainTask {
 nlohmann::json Run(const Config& cfg, const VsTrainConfig& v, const std::string& run_dir, bool resume,
                    DataParallel* dp) {
   const auto t0 = std::chrono::steady_clock::now();
-  const bool writer = !dp || dp->rank() == 0;
+  const bool writer = WritesRunFolder(dp);
   std::optional<LogFile> log;
   if (writer) log.emplace(run_dir + "/train.log");
   spdlog::info("{} {} (config {}, model {})", resume ? "resuming" : "training", run_dir,
