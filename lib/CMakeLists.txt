@@ -69,6 +69,7 @@ endif()
 add_library(graspvs_torch
   graspvs/models/trunk.cc
   graspvs/models/batch_scope.cc
+  graspvs/models/precision.cc
   graspvs/models/grasp_net.cc
   graspvs/models/vs_nets.cc
   graspvs/models/correlation.cc

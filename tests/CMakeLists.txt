@@ -52,6 +52,7 @@ add_executable(graspvs_torch_tests
   models/vs_nets_test.cc
   models/correlation_test.cc
   models/batch_scope_test.cc
+  models/precision_test.cc
   optim/nadam_test.cc
   train/resume_test.cc
   train/vs_train_test.cc

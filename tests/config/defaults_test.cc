@@ -57,6 +57,7 @@ TEST(Defaults, GraspConfigIsTheStructs) {
   EXPECT_FIELD(r, train.log_every);
   EXPECT_FIELD(r, train.checkpoint_every);
   EXPECT_FIELD(r, train.init);
+  EXPECT_FIELD(r, train.precision);
   EXPECT_FIELD(r, loss);
   EXPECT_FIELD(r, target);
   EXPECT_FIELD(r, eval.rule.max_angle_deg);

@@ -50,8 +50,16 @@ class Resume : public ::testing::Test {
   static void SetUpTestSuite() { InitThreads(1); }
 };
 
-TEST_F(Resume, StoppedRunContinuesWithIdenticalLosses) {
+// train.precision=bfloat16 too: the forward's bfloat16 kernels are as deterministic as float32's.
+class ResumeIn : public Resume, public ::testing::WithParamInterface<const char*> {};
+
+TEST_P(ResumeIn, StoppedRunContinuesWithIdenticalLosses) {
   test::TempDir t;
+  const auto Tiny = [](const std::string& extra = "") {
+    std::vector<std::string> s = graspvs::Tiny(extra);
+    s.push_back(std::string("train.precision=") + GetParam());
+    return s;
+  };
   const nlohmann::json whole = TrainGrasp(Config::Load("", Tiny()), t / "whole");
   const std::vector<double> ref = Losses(t / "whole");
   ASSERT_GE(ref.size(), 8u);
@@ -69,6 +77,19 @@ TEST_F(Resume, StoppedRunContinuesWithIdenticalLosses) {
   EXPECT_GT(per_epoch, 3);
   EXPECT_TRUE(fs::exists(t / "split/checkpoints/best.pt"));
   EXPECT_TRUE(fs::exists(t / "split/loss.png"));
+}
+
+INSTANTIATE_TEST_SUITE_P(Precision, ResumeIn, ::testing::Values("float32", "bfloat16"));
+
+// bfloat16 is not float32 under another name (autocast is on), yet it trains the same net: the
+// first step's loss (the same weights and batch) within bfloat16's rounding of float32's.
+TEST_F(Resume, BFloat16RoundsTheForwardOnly) {
+  test::TempDir t;
+  TrainGrasp(Config::Load("", Tiny("train.max_steps=1")), t / "f32");
+  TrainGrasp(Config::Load("", Tiny("train.max_steps=1")).With({"train.precision=bfloat16"}), t / "bf16");
+  const double f32 = Losses(t / "f32").at(0), bf16 = Losses(t / "bf16").at(0);
+  EXPECT_NE(f32, bf16);
+  EXPECT_NEAR(bf16, f32, 0.02 * f32);
 }
 
 // optim.lr_schedule cosine: the rate is a function of the step alone, so a stopped run resumes

@@ -47,6 +47,9 @@ TrainOptions ReadTrainOptions(const Config& c) {
   t.checkpoint_every = c.Get<int64_t>("train.checkpoint_every");
   t.collective_timeout_s = c.Get<double>("train.collective_timeout_s");
   t.init = c.Get<std::string>("train.init");
+  const std::string precision = c.Get<std::string>("train.precision");
+  if (!ParsePrecision(precision, &t.precision))
+    throw c.Invalid("train.precision", "must be float32 or bfloat16, not '" + precision + "'");
   c.Check(t.Validate());
   return t;
 }

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "graspvs/config/config.h"
+#include "graspvs/models/precision.h"
 
 namespace graspvs {
 
@@ -23,6 +24,7 @@ struct TrainOptions {
   int log_every = 10;
   int64_t checkpoint_every = 0;
   double collective_timeout_s = 300;  // data-parallel: meeting and every collective
+  Precision precision = Precision::kFloat32;  // the training forward's (models/precision.h)
   std::string init = "";  // start from these weights (a .pt or a run folder of the same model); "": fresh
   std::string Validate() const;  // "" or "train.<key> ..."
 };

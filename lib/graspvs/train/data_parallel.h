@@ -15,6 +15,7 @@
 
 #include "graspvs/data/shard.h"
 #include "graspvs/models/batch_scope.h"
+#include "graspvs/models/precision.h"
 #include "graspvs/train/launch.h"
 
 namespace graspvs {
@@ -52,15 +53,17 @@ inline bool WritesRunFolder(const DataParallel* dp) { return !dp || dp->rank() =
 
 // What a training task does for its rank, the same for every network: its share of each epoch's
 // global batches (data/shard.h), the forward under the batch scope (batch norm over the ranks,
-// dropout keyed by (seed, epoch, sample)), and its share of the global batch's loss. Alone
+// dropout keyed by (seed, epoch, sample)) in train.precision, and its share of the global batch's
+// loss. Alone
 // (dp null) the share is the whole batch and the loss is the task's own.
 class RankShare {
  public:
-  RankShare(DataParallel* dp, int batch_size, uint64_t seed);
+  RankShare(DataParallel* dp, int batch_size, uint64_t seed, Precision precision = Precision::kFloat32);
   // The epoch's order as one process would use it (a function of seed and epoch).
   void BeginEpoch(const std::vector<int64_t>& order, int epoch);
   const ShardPlan& plan() const { return plan_; }
-  // forward() on batch `b`, whose entries are `samples` (ids in the order: their dropout keys).
+  // forward() on batch `b`, whose entries are `samples` (ids in the order: their dropout keys);
+  // the result in float32 whatever the precision, so that the loss is float32.
   torch::Tensor Forward(int64_t b, const std::vector<int64_t>& samples, const std::function<torch::Tensor()>& forward);
   // loss_of(counted) is the mean loss of the first `counted` entries of batch `b`: returned as
   // this rank's share of the global batch's mean (a rank with no entry: 0, yet a graph that
@@ -71,6 +74,7 @@ class RankShare {
   DataParallel* dp_;
   int batch_size_;
   uint64_t seed_;
+  Precision precision_;
   AllReduceSum all_reduce_;  // dp_'s sum, for batch norm (alive through the backward pass)
   ShardPlan plan_;
   uint64_t dropout_seed_ = 0;

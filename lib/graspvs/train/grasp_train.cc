@@ -31,7 +31,7 @@ class GraspTask : public TrainTask {
  public:
   GraspTask(const GraspTrainConfig& cfg, const CornellDataset& ds, const ImageCache& cache,
             const Splits& splits, DataParallel* dp)
-      : cfg_(cfg), ds_(ds), cache_(cache), share_(dp, cfg.train.batch_size, cfg.seed) {
+      : cfg_(cfg), ds_(ds), cache_(cache), share_(dp, cfg.train.batch_size, cfg.seed, cfg.train.precision) {
     model_ = GraspModels().Build(cfg.model.name, cfg.model);
     weights_ = GraspOutputWeights(cfg.codec.Dims(), cfg.weight_position, cfg.weight_size, cfg.weight_angle);
     train_index_ = BuildCropIndex(ds, ImageIndices(ds, splits.train), cfg.crop);

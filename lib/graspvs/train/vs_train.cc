@@ -26,7 +26,7 @@ namespace {
 class VsTask : public TrainTask {
  public:
   VsTask(const VsTrainConfig& cfg, const VsData& data, const VsViewCache& cache, DataParallel* dp)
-      : cfg_(cfg), data_(data), cache_(cache), share_(dp, cfg.train.batch_size, cfg.seed) {
+      : cfg_(cfg), data_(data), cache_(cache), share_(dp, cfg.train.batch_size, cfg.seed, cfg.train.precision) {
     model_ = VsModels().Build(cfg.model_name, cfg.model);
     if (data.splits.train.empty()) throw DataError(data.ds.root + ": the train split has no pair");
   }
