@@ -115,9 +115,12 @@ void RegisterBench(CLI::App& root) {
       std::printf("  %-6s %7.3f ms  %7.1f fps\n", name.c_str(), m["batch1_ms"].get<double>(),
                   m["fps"].get<double>());
     if (result.contains("train"))
-      std::printf("  training (grasp, batch %d, data pipeline included): %.1f img/s\n",
+      std::printf("  training (grasp, batch %d, %s, data pipeline included): %.1f img/s; the loader alone: "
+                  "%.0f crops/s on one thread\n",
                   result["train"]["grasp"]["batch"].get<int>(),
-                  result["train"]["grasp"]["img_per_s"].get<double>());
+                  result["train"]["grasp"]["precision"].get<std::string>().c_str(),
+                  result["train"]["grasp"]["img_per_s"].get<double>(),
+                  result["train"]["grasp"]["loader_crops_per_s"].get<double>());
   });
 }
 

@@ -434,6 +434,24 @@ TEST(Cli, ServoStreamGivesTheModelsVelocityPerFrame) {
   EXPECT_NE(wrong.err.find("holds a vs1; give --models vs1"), std::string::npos) << wrong.err;
 }
 
+// bench's training figure is of the config it is given (here bfloat16, small crops) and says
+// what the loader alone cuts; a bad precision is refused naming the key.
+TEST(Cli, BenchTrainingReportsPrecisionAndLoader) {
+  const std::string sets = " --set data.root=" + test::SampleDir() +
+                           " --set crop.out_size=64 --set train.batch_size=8";
+  const auto r = RunGraspvs("--threads 1 -q bench --models grasp --runs 2 --train-steps 2 --json" + sets +
+                            " --set train.precision=bfloat16");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto t = nlohmann::json::parse(r.out)["train"]["grasp"];
+  EXPECT_EQ(t["precision"], "bfloat16") << r.out;
+  EXPECT_EQ(t["batch"], 8) << r.out;
+  EXPECT_GT(t["img_per_s"].get<double>(), 0.0) << r.out;
+  EXPECT_GT(t["loader_crops_per_s"].get<double>(), 0.0) << r.out;
+  const auto bad = RunGraspvs("-q bench --models grasp --runs 2 --train-steps 2 --set train.precision=half");
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.err.find("train.precision must be float32 or bfloat16, not 'half'"), std::string::npos) << bad.err;
+}
+
 TEST(Cli, BenchDecodeTimesGraspvsAndOpenCv) {
   const auto r = RunGraspvs("-q bench --decode " + test::SampleDir() + "/pcd0100r.png --runs 3 --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;

@@ -56,15 +56,23 @@ class GraspTask : public TrainTask {
     rng.Shuffle(order);  // a function of (seed, epoch) only: resume sees the same order
     share_.BeginEpoch(order, epoch);  // this rank's part of every global batch (all of it alone)
     prefetch_.reset();
-    GraspSampling sampling;
-    sampling.crop = cfg_.crop;
-    sampling.augment = cfg_.augment;
-    sampling.codec = cfg_.codec;
-    sampling.epoch = epoch;
-    sampling.all_targets = cfg_.target == "nearest";
     prefetch_ = std::make_unique<GraspBatchPrefetcher>(ds_, cache_, train_index_, share_.plan().order,
-                                                       share_.plan().local_batch, sampling,
+                                                       share_.plan().local_batch, Sampling(epoch),
                                                        cfg_.train.loader_workers, first_batch);
+  }
+  // How many training crops a second one loader thread cuts (FillGraspBatch on this thread alone,
+  // `batches` batches of epoch 0): the loader's share of a step, for `graspvs bench`.
+  double LoaderCropsPerSecond(int batches) {
+    std::vector<int64_t> order(train_index_.size());
+    std::iota(order.begin(), order.end(), 0);
+    GraspBatch b;
+    int64_t crops = 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int i = 0; i < batches; ++i) {
+      FillGraspBatch(ds_, cache_, train_index_, order, i, cfg_.train.batch_size, Sampling(0), &b);
+      crops += b.size;
+    }
+    return crops / std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
   bool NextLoss(torch::Tensor* loss, int* batch_size) override {
     if (!prefetch_->Next(&current_)) return false;  // current_ backs the input until next call
@@ -94,6 +102,15 @@ class GraspTask : public TrainTask {
       // The positive the net is closest to; with one positive, that positive (weighted MSE).
       return NearestTargetLoss(pred, positives, weights_);
     return torch::mse_loss(pred, positives.squeeze(1));  // the paper's loss
+  }
+  GraspSampling Sampling(int epoch) const {
+    GraspSampling sampling;
+    sampling.crop = cfg_.crop;
+    sampling.augment = cfg_.augment;
+    sampling.codec = cfg_.codec;
+    sampling.epoch = epoch;
+    sampling.all_targets = cfg_.target == "nearest";
+    return sampling;
   }
   double LastDataWaitSeconds() const override { return prefetch_ ? prefetch_->LastWaitSeconds() : 0; }
   nlohmann::json Validate() override {
@@ -171,6 +188,7 @@ nlohmann::json BenchGraspTraining(const Config& cfg, int warmup, int steps) {
   torch::manual_seed(g.seed);
   GraspTask task(g, ds, cache, splits, nullptr);
   auto optimizer = MakeOptimizer(g.optim, *task.model());
+  const double loader_crops_per_s = task.LoaderCropsPerSecond(2);
   task.model()->train();
   task.BeginEpoch(0, 0);
   torch::Tensor loss;
@@ -190,7 +208,8 @@ nlohmann::json BenchGraspTraining(const Config& cfg, int warmup, int steps) {
   }
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return {{"img_per_s", images / s}, {"batch", g.train.batch_size}, {"steps", steps},
-          {"seconds", s}, {"loader_workers", g.train.loader_workers}};
+          {"seconds", s}, {"loader_workers", g.train.loader_workers},
+          {"loader_crops_per_s", loader_crops_per_s}, {"precision", ToString(g.train.precision)}};
 }
 
 nlohmann::json TrainGrasp(const Config& cfg, const std::string& run_dir) {

@@ -139,6 +139,9 @@ TrainState RunTrainer(TrainTask& task, torch::optim::Optimizer& optimizer, const
     spdlog::info("weights from {}", path);
   }
   const bool writer = WritesRunFolder(dp);
+  if (t.precision == Precision::kBFloat16 && !CpuHasBf16())
+    spdlog::warn("train.precision bfloat16: this CPU has no AVX-512 BF16, so bfloat16 is emulated and "
+                 "slower than float32");
   if (dp)
     spdlog::info("data-parallel: rank {} of {} processes, global batch {} ({} a process)", dp->rank(), dp->world_size(),
                  t.batch_size, (t.batch_size + dp->world_size() - 1) / dp->world_size());
