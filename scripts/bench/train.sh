@@ -9,7 +9,9 @@
 # neighbour's load hits all of them; a run's rate is the median step rate after its first 4 steps
 # (graspvs: batch / step seconds from metrics.jsonl, startup and validation excluded).
 #
-# Usage: scripts/bench/train.sh [rounds] [steps] [threads]       (defaults: 3 rounds, 16 steps, 2)
+# Usage: scripts/bench/train.sh [rounds] [steps] [threads] [nproc]  (defaults: 3 rounds, 16 steps, 2, 1)
+#   nproc > 1: graspvs trains as nproc processes of threads/nproc threads (`--nproc`, one global
+#   batch) against PyTorch on `threads` threads: the same cores for both.
 #   GRASPVS=path/to/graspvs overrides build/graspvs; WORKLOADS="grasp vs320 vs640" picks some.
 # Prints one JSON object: cpu, threads, and per workload the medians (samples/s: images or image
 # pairs), the per-round values, and the ratios graspvs/PyTorch in each precision and best/best.
@@ -18,6 +20,8 @@ root=$(cd "$(dirname "$0")/../.." && pwd)
 rounds=${1:-3}
 steps=${2:-16}
 threads=${3:-2}
+nproc=${4:-1}
+((nproc >= 1 && threads % nproc == 0)) || { echo "train.sh: threads ($threads) must be a multiple of nproc ($nproc)" >&2; exit 1; }
 workloads=${WORKLOADS:-grasp vs320 vs640}
 graspvs=${GRASPVS:-$root/build/graspvs}
 [[ -x $graspvs ]] || { echo "train.sh: $graspvs not found (build it first)" >&2; exit 1; }
@@ -51,7 +55,9 @@ ours() {  # workload precision -> samples/s
     vs640) args+=(--config "$root/configs/vs_quick.yaml" --set "data.root=$tmp/vs" --set model.width=640
                   --set model.height=360) ;;
   esac
-  "$graspvs" -q --threads "$threads" train "${args[@]}" --out "$out" > /dev/null
+  local world=()
+  ((nproc > 1)) && world=(--nproc "$nproc")
+  "$graspvs" -q --threads "$((threads / nproc))" train "${world[@]}" "${args[@]}" --out "$out" > /dev/null
   rate "$out"
 }
 
@@ -78,15 +84,15 @@ for ((i = 1; i <= rounds; i++)); do
   done
 done
 
-/usr/bin/python3 - "$rounds" "$threads" "${results[@]}" <<'PY'
+/usr/bin/python3 - "$rounds" "$threads" "$nproc" "${results[@]}" <<'PY'
 import json, platform, statistics, sys
-rounds, threads = int(sys.argv[1]), int(sys.argv[2])
+rounds, threads, nproc = int(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3])
 per = {}
-for line in sys.argv[3:]:
+for line in sys.argv[4:]:
     w, k, v = line.split()
     per.setdefault(w, {}).setdefault(k, []).append(round(float(v), 1))
 cpu = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), platform.machine())
-out = {"cpu": cpu, "threads": threads, "rounds": rounds, "unit": "samples/s (images; VS: image pairs)"}
+out = {"cpu": cpu, "threads": threads, "graspvs_processes": nproc, "rounds": rounds, "unit": "samples/s (images; VS: image pairs)"}
 for w, d in per.items():
     med = {k: statistics.median(v) for k, v in d.items()}
     best = lambda who: max(med[f"{who}_float32"], med[f"{who}_bfloat16"])
