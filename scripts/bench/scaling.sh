@@ -22,14 +22,7 @@ trap 'rm -rf "$tmp"' EXIT
 common=(train --config "$root/configs/grasp_quick.yaml" --set train.batch_size=144 --set "train.max_steps=$steps"
         --set train.log_every=1 "$@")
 
-rate() {  # median img/s over the steps of a run folder after the first 4
-  /usr/bin/python3 - "$1/metrics.jsonl" <<'PY'
-import json, statistics, sys
-s = [json.loads(l) for l in open(sys.argv[1])]
-s = [x for x in s if x["kind"] == "step"][4:]
-print(statistics.median(x["batch_size"] / x["seconds"] for x in s))
-PY
-}
+rate() { /usr/bin/python3 "$root/scripts/bench/step_rate.py" "$1"; }  # median img/s after the first 4 steps
 
 declare -A runs=([1x1]="--threads 1" [1x2]="--threads 2" [2x1]="--threads 1 --nproc 2")
 results=()

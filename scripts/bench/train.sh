@@ -36,14 +36,7 @@ if [[ $workloads == *vs* ]]; then  # 8 scenes x 48 views: plenty for 16 steps of
     --set poses.mid=128 --set poses.low=128 --out "$tmp/vs" > /dev/null
 fi
 
-rate() {  # median samples/s over the steps of a run folder after the first 4
-  /usr/bin/python3 - "$1/metrics.jsonl" <<'PY'
-import json, statistics, sys
-s = [json.loads(l) for l in open(sys.argv[1])]
-s = [x for x in s if x["kind"] == "step"][4:]
-print(statistics.median(x["batch_size"] / x["seconds"] for x in s))
-PY
-}
+rate() { /usr/bin/python3 "$root/scripts/bench/step_rate.py" "$1"; }  # median samples/s after the first 4 steps
 
 ours() {  # workload precision -> samples/s
   local out=$tmp/run

@@ -54,8 +54,7 @@ inline bool WritesRunFolder(const DataParallel* dp) { return !dp || dp->rank() =
 // What a training task does for its rank, the same for every network: its share of each epoch's
 // global batches (data/shard.h), the forward under the batch scope (batch norm over the ranks,
 // dropout keyed by (seed, epoch, sample)) in train.precision, and its share of the global batch's
-// loss. Alone
-// (dp null) the share is the whole batch and the loss is the task's own.
+// loss. Alone (dp null) the share is the whole batch and the loss is the task's own.
 class RankShare {
  public:
   RankShare(DataParallel* dp, int batch_size, uint64_t seed, Precision precision = Precision::kFloat32);
