@@ -28,5 +28,38 @@ TEST(GraspNet, ArchitectureAndParameterCount) {
   EXPECT_THROW(GraspModels().Build("nope", ModelOptions{}), OptionError);
 }
 
+// grasp_fcn: one rectangle and a score per trunk cell, row-major, each centre an offset (in
+// cells) from its cell's middle, in the codec's units.
+TEST(GraspNet, ConvolutionalCellsAreOffsetsFromTheirMiddles) {
+  ModelOptions o;
+  o.name = "grasp_fcn";
+  o.angle = "sincos";
+  o.hypotheses = 36;
+  GraspNet net = GraspModels().Build("grasp_fcn", o);
+  // The paper's trunk, a 3x3 conv 128 -> 128 and a 1x1 conv to 6 + 1 values per cell.
+  ConvTrunk trunk(TrunkOptions{3, false});
+  EXPECT_EQ(CountTrainable(*net), CountTrainable(*trunk) + (128 * 128 * 9 + 128) + (128 * 7 + 7));
+  net->eval();
+  torch::NoGradGuard g;
+  net->cell_out->weight.zero_();
+  net->cell_out->bias.zero_();
+  net->cell_out->bias[0] = 0.5;   // half a cell to the right
+  net->cell_out->bias[3] = 0.25;  // h
+  net->cell_out->bias[6] = 2.0;   // the score
+  const torch::Tensor y = net->forward(torch::randn({2, 3, 224, 224}));
+  ASSERT_EQ(y.sizes(), (std::vector<int64_t>{2, 36 * 7}));
+  const auto a = y.accessor<float, 2>();
+  for (int b = 0; b < 2; ++b)
+    for (int i = 0; i < 6; ++i)
+      for (int j = 0; j < 6; ++j) {
+        const int k = i * 6 + j;
+        EXPECT_NEAR(a[b][6 * k + 0], (j + 0.5) / 3.0 - 1 + 0.5 / 3.0, 1e-6) << k;
+        EXPECT_NEAR(a[b][6 * k + 1], (i + 0.5) / 3.0 - 1, 1e-6) << k;
+        EXPECT_FLOAT_EQ(a[b][6 * k + 2], 0.f);
+        EXPECT_FLOAT_EQ(a[b][6 * k + 3], 0.25f);
+        EXPECT_FLOAT_EQ(a[b][6 * 36 + k], 2.f);
+      }
+}
+
 }  // namespace
 }  // namespace graspvs

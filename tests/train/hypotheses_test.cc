@@ -19,17 +19,18 @@ namespace {
 
 // K hypotheses assigned `assign` (winner | cell): 3 steps of training, then the fast path and the
 // LibTorch module give the same K (6 + 1) outputs and answer with the top-scored rectangle.
-void TrainAndAnswer(int K, const std::string& assign) {
+void TrainAndAnswer(int K, const std::string& assign, const std::string& model = "grasp_cnn", int side = 64) {
   InitThreads(1);
   test::TempDir t;
   const Config cfg = Config::Load(
-      "", {"data.root=" + test::SampleDir(), "crop.out_size=64", "crop.stride=200", "train.batch_size=8",
+      "", {"data.root=" + test::SampleDir(), "crop.out_size=" + std::to_string(side), "crop.stride=200",
+           "train.batch_size=8", "model.name=" + model,
            "train.epochs=1", "train.max_steps=3", "train.log_every=100", "seed=4", "data.val_fraction=0.05",
            "data.train_fraction=0.8", "model.angle=sincos", "model.hypotheses=" + std::to_string(K),
            "train.target=nearest", "train.hypothesis_assign=" + assign});
   const nlohmann::json trained = TrainGrasp(cfg, t / "run");
   EXPECT_EQ(trained.value("steps", 0), 3);
-  std::vector<float> input(64 * 64 * 3);
+  std::vector<float> input(side * side * 3);
   for (size_t i = 0; i < input.size(); ++i) input[i] = static_cast<float>(i % 97) / 97.f - 0.5f;
   std::vector<std::vector<float>> raws;
   for (bool fast : {true, false}) {  // the fast path and the LibTorch module read the same head
@@ -54,6 +55,27 @@ void TrainAndAnswer(int K, const std::string& assign) {
 TEST(Hypotheses, TrainEndToEndAndAnswerWithTheTopScoredRectangle) { TrainAndAnswer(3, "winner"); }
 
 TEST(Hypotheses, TrainByCellEndToEndAndAnswerWithTheTopScoredRectangle) { TrainAndAnswer(4, "cell"); }
+
+// grasp_fcn: at a 96 px input its trunk ends in 2 x 2 cells, so 4 hypotheses (LibTorch's forward
+// on both paths: it has no fast engine).
+TEST(Hypotheses, ConvolutionalCellsTrainEndToEndAndAnswerWithTheTopScoredRectangle) {
+  TrainAndAnswer(4, "cell", "grasp_fcn", 96);
+}
+
+TEST(Hypotheses, ConvolutionalCellsOptionsValidate) {
+  const auto error = [](std::vector<std::string> set) {
+    set.push_back("model.name=grasp_fcn");
+    return test::ErrorMessage([&] { ReadGraspConfig(Config::Load("", set)); });
+  };
+  EXPECT_EQ(error({"model.hypotheses=36", "train.hypothesis_assign=cell"}), "");
+  EXPECT_NE(error({"model.hypotheses=16", "train.hypothesis_assign=cell"})
+                .find("model.hypotheses must be 36 for grasp_fcn (its 6 x 6 cells at crop.out_size 224), got 16"),
+            std::string::npos);
+  EXPECT_NE(error({"model.hypotheses=36"}).find("train.hypothesis_assign must be cell for grasp_fcn"), std::string::npos);
+  EXPECT_NE(error({"crop.out_size=80", "model.hypotheses=1", "train.hypothesis_assign=cell"})
+                .find("crop.out_size must be >= 96 for grasp_fcn (at least 2 x 2 cells), got 80"),
+            std::string::npos);
+}
 
 TEST(Hypotheses, OptionsValidate) {
   const auto error = [](const std::string& set) {

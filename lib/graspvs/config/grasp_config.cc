@@ -32,6 +32,8 @@ std::string GraspTrainConfig::Validate() const {
   if (hypothesis_assign == "cell" && model.hypotheses > 1 && HypothesesGrid(model.hypotheses) == 0)
     return "train.hypothesis_assign cell needs model.hypotheses a square (4, 9 or 16), not " +
            std::to_string(model.hypotheses);
+  if (model.name == "grasp_fcn" && hypothesis_assign != "cell")
+    return "train.hypothesis_assign must be cell for grasp_fcn (each of its cells trains toward the grasps centred in it)";
   return eval.Validate();
 }
 

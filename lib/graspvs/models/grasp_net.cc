@@ -6,6 +6,7 @@ const Registry<GraspNet, ModelOptions>& GraspModels() {
   static const Registry<GraspNet, ModelOptions> r = [] {
     Registry<GraspNet, ModelOptions> r;
     r.Add("grasp_cnn", [](const ModelOptions& o) { return GraspNet(o); });
+    r.Add("grasp_fcn", [](const ModelOptions& o) { return GraspNet(o); });
     return r;
   }();
   return r;
@@ -15,11 +16,31 @@ GraspNetImpl::GraspNetImpl(const ModelOptions& o) {
   trunk = register_module("trunk", ConvTrunk(TrunkOptions{3, false}));
   const int64_t s = trunk->OutputSide(o.input_size);  // 224 -> 6
   flatten_ = 128 * s * s;
-  head = register_module("head", RegressionHead(flatten_, o.Outputs(), o.dropout));
+  if (o.name != "grasp_fcn") {
+    head = register_module("head", RegressionHead(flatten_, o.Outputs(), o.dropout));
+    return;
+  }
+  TORCH_CHECK(o.hypotheses == s * s, "grasp_fcn: model.hypotheses must be ", s * s, " (its cells), got ", o.hypotheses);
+  using torch::nn::Conv2dOptions;
+  grid_ = s;
+  cell_conv = register_module("cell_conv", torch::nn::Conv2d(Conv2dOptions(128, 128, 3).padding(1)));
+  cell_out = register_module("cell_out", torch::nn::Conv2d(Conv2dOptions(128, o.Outputs() / o.hypotheses, 1)));
 }
 
 torch::Tensor GraspNetImpl::forward(torch::Tensor x) {
-  return head->forward(trunk->forward(x).flatten(1));
+  const torch::Tensor features = trunk->forward(x);
+  return head ? head->forward(features.flatten(1)) : CellsForward(features);
+}
+
+torch::Tensor GraspNetImpl::CellsForward(const torch::Tensor& features) {
+  const torch::Tensor f = cell_out->forward(torch::relu(cell_conv->forward(features)));  // [B, D + 1, G, G]
+  const int64_t B = f.size(0), D = f.size(1) - 1, G = grid_;
+  // The cells' middles in codec units ([-1, 1] across the input); offsets in cells.
+  const torch::Tensor middle = (torch::arange(G, f.options()) + 0.5) * (2.0 / G) - 1;
+  const torch::Tensor x = middle.view({1, 1, G}) + f.select(1, 0) * (2.0 / G);  // [B, G, G]
+  const torch::Tensor y = middle.view({1, G, 1}) + f.select(1, 1) * (2.0 / G);
+  const torch::Tensor rects = torch::cat({x.unsqueeze(1), y.unsqueeze(1), f.slice(1, 2, D)}, 1);  // [B, D, G, G]
+  return torch::cat({rects.permute({0, 2, 3, 1}).reshape({B, G * G * D}), f.select(1, D).reshape({B, G * G})}, 1);
 }
 
 int64_t CountTrainable(const torch::nn::Module& m) {

@@ -13,8 +13,13 @@
 namespace graspvs {
 
 
-// The shared conv trunk (trunk.h); flatten (4,608 at 224); FC 256 + dropout; FC 256; linear 5.
-// ReLU after every layer but the last.
+// grasp_cnn: the shared conv trunk (trunk.h); flatten (4,608 at 224); FC 256 + dropout; FC 256;
+// linear 5. ReLU after every layer but the last.
+// grasp_fcn: the same trunk, then a convolutional head over its G x G cells (6 x 6 at 224):
+// conv 3x3 128 + ReLU, conv 1x1 to one rectangle and one score per cell (GraspTargetCodec's
+// hypotheses layout, K = G x G, row-major). Each cell's centre is its own offset from the cell's
+// middle, so the head is the same at every place of the image (translation-equivariant) where
+// the paper's fully connected head must learn every place apart.
 class GraspNetImpl : public torch::nn::Module {
  public:
   explicit GraspNetImpl(const ModelOptions& options = {});
@@ -23,10 +28,14 @@ class GraspNetImpl : public torch::nn::Module {
   int64_t FlattenSize() const { return flatten_; }
 
   ConvTrunk trunk{nullptr};
-  RegressionHead head{nullptr};
+  RegressionHead head{nullptr};                              // grasp_cnn
+  torch::nn::Conv2d cell_conv{nullptr}, cell_out{nullptr};  // grasp_fcn
 
  private:
+  torch::Tensor CellsForward(const torch::Tensor& features);
+
   int64_t flatten_ = 0;
+  int64_t grid_ = 0;  // grasp_fcn: cells per side
 };
 TORCH_MODULE(GraspNet);
 

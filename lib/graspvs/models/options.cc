@@ -9,7 +9,16 @@ std::string ModelOptions::Validate() const {
   if (input_size < 64) return "crop.out_size must be >= 64 for the model (it pools 32x)";
   if (!(dropout >= 0 && dropout < 1)) return "model.dropout must be in [0, 1)";
   if (angle != "theta" && angle != "sincos") return "model.angle must be theta or sincos";
-  if (hypotheses < 1 || hypotheses > 16) return "model.hypotheses must be in [1, 16]";
+  if (name == "grasp_fcn") {
+    const int64_t g = TrunkOutputSide(input_size, false);
+    if (g < 2) return "crop.out_size must be >= 96 for grasp_fcn (at least 2 x 2 cells), got " + std::to_string(input_size);
+    if (hypotheses != g * g)
+      return "model.hypotheses must be " + std::to_string(g * g) + " for grasp_fcn (its " + std::to_string(g) + " x " +
+             std::to_string(g) + " cells at crop.out_size " + std::to_string(input_size) + "), got " +
+             std::to_string(hypotheses);
+  } else if (hypotheses < 1 || hypotheses > 16) {
+    return "model.hypotheses must be in [1, 16]";
+  }
   return "";
 }
 

@@ -139,8 +139,12 @@ std::string Decoder(NetWriter& w, const VsDecoderImpl& d, const std::string& p, 
 
 std::string WriteNet(const ExportModel& m, const std::vector<std::string>& in, NetWriter& w) {
   const torch::nn::Module* mod = m.module.get();
-  if (const auto* g = dynamic_cast<const GraspNetImpl*>(mod))
+  if (const auto* g = dynamic_cast<const GraspNetImpl*>(mod)) {
+    if (!g->head)
+      throw OptionError("export: model " + m.name + " is not exported yet (its cells' decoding has no writer here); "
+                        "serve it with graspvs predict, serve or grasp-bench, which read its checkpoint");
     return Head(w, "head", w.Flatten(Trunk(w, *g->trunk, "trunk", in.at(0))));
+  }
   if (const auto* v = dynamic_cast<const VsDirectImpl*>(mod))
     return Head(w, "head", w.Flatten(Trunk(w, *v->trunk, "trunk", w.Concat({in.at(0), in.at(1)}))));
   if (const auto* v = dynamic_cast<const VsSharedEncoderImpl*>(mod)) {

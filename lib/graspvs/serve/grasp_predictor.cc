@@ -56,7 +56,7 @@ GraspPredictor GraspPredictor::FromCheckpoint(const std::string& path_or_run, bo
   GraspPredictor p = PlainPredictor(model, g.crop, g.codec);
   p.impl_->checkpoint = path;
   p.impl_->tta = g.predict;
-  if (fast) p.impl_->forward = CompileGraspNet(model);
+  if (fast && model->head) p.impl_->forward = CompileGraspNet(model);  // grasp_fcn: LibTorch's forward
   return p;
 }
 
