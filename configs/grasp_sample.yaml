@@ -1,15 +1,18 @@
-# The grasp recipe for a small dataset, chosen by 5-fold object-wise cross-validation on the
-# 85-image sample (docs/training.md: the ablation table and the command behind each row), never
-# by a test image. Beyond the paper's recipe (configs/grasp_paper_sample.yaml): every crop is
-# rotated by any angle, scaled, mirrored and colour-jittered each epoch; it trains toward the
-# positive nearest its prediction; the angle is encoded as (cos 2t, sin 2t); the learning rate
-# decays on a cosine; 16 epochs of the quick config's crop grid; a whole image is predicted as the
-# mean over 16 turned and mirrored views. Trains on the whole sample
-# (one object held out to pick checkpoints/best.pt), so it has no test split: its accuracy on
-# new objects is the cross-validation's. About 8 minutes on 2 cores.
+# The shipped grasp recipe for a small dataset, chosen by 5-fold object-wise cross-validation on
+# the 85-image sample (docs/training.md: the ablation table and the command behind each row),
+# never by a test image. The network is grasp_fcn: the paper's conv trunk with a convolutional
+# head that gives one rectangle and a score per cell of its 6 x 6 grid (docs/models.md); each
+# cell trains toward the grasps centred in it and the top-scored cell is the answer, so one output
+# is never pulled between two grasps. The data side is configs/grasp_sample_cnn.yaml's (the same
+# recipe on the paper's network): every crop rotated by any angle, scaled, mirrored and
+# colour-jittered each epoch, the angle as (cos 2t, sin 2t), a cosine learning rate; 32 epochs of
+# the quick config's crop grid, the forward in bfloat16 (on a CPU without AVX-512 BF16 it is
+# emulated: --set train.precision=float32 is then faster); one view of the whole image.
+# Trains on the whole sample (one object held out to pick checkpoints/best.pt), so it has no test
+# split: its accuracy on new objects is the cross-validation's. About 4 minutes on 2 cores.
 #
 #   build/graspvs train --config configs/grasp_sample.yaml --out runs/grasp_sample
-#   build/graspvs cv --config configs/grasp_sample.yaml --folds 5 --out runs/cv/sample
+#   build/graspvs cv --config configs/grasp_sample.yaml --folds 5 --out runs/cv/fcn
 data:
   split: ow
   train_fraction: 0.95
@@ -18,13 +21,17 @@ data:
 crop:
   stride: 40
 model:
+  name: grasp_fcn
+  hypotheses: 36            # its 6 x 6 cells at crop.out_size 224
   angle: sincos
 optim:
   lr_schedule: cosine
 train:
-  epochs: 16
+  epochs: 32
   batch_size: 32
-  target: nearest
+  precision: bfloat16
+  hypothesis_assign: cell
+  hypothesis_score_weight: 1
 augment:
   rotation_deg: 180
   scale_min: 0.85
@@ -33,6 +40,3 @@ augment:
   brightness: 0.1
   contrast: 0.2
   saturation: 0.2
-predict:                    # a whole image: the window under 8 rotations x 2 mirrors, the answers averaged
-  rotations: 8              # (chosen by cross-validation: docs/training.md, "test-time views")
-  mirror: true

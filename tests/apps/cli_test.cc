@@ -281,8 +281,8 @@ TEST(Cli, EvalOfARunWithoutATestSplit) {
   TempDir t;
   const auto train = RunGraspvs("--threads 1 -q train --config " + std::string(GRASPVS_SOURCE_DIR) +
                                 "/configs/grasp_sample.yaml --set data.root=" + test::SampleDir() +
-                                " --set crop.out_size=64 --set crop.stride=200 --set train.max_steps=1 --out " +
-                                (t / "run") + " --json");
+                                " --set crop.out_size=96 --set model.hypotheses=4 --set crop.stride=200"
+                                " --set train.max_steps=1 --out " + (t / "run") + " --json");
   ASSERT_EQ(train.exit_code, 0) << train.err;
   const auto r = RunGraspvs("-q eval --run " + (t / "run") + " --json");
   EXPECT_EQ(r.exit_code, 1);

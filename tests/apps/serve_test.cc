@@ -71,7 +71,7 @@ class Serve : public ::testing::Test {
   static void SetUpTestSuite() {
     dir_ = new TempDir;
     const auto g = RunGraspvs("--threads 1 -q train --config " + std::string(GRASPVS_SOURCE_DIR) +
-                              "/configs/grasp_sample.yaml --set data.root=" + test::SampleDir() +
+                              "/configs/grasp_sample_cnn.yaml --set data.root=" + test::SampleDir() +
                               " --set crop.out_size=64 --set crop.stride=200 --set train.max_steps=1 --out " +
                               (*dir_ / "grasp") + " --json");
     ASSERT_EQ(g.exit_code, 0) << g.err;
