@@ -20,9 +20,9 @@ GraspNetImpl::GraspNetImpl(const ModelOptions& o) {
     head = register_module("head", RegressionHead(flatten_, o.Outputs(), o.dropout));
     return;
   }
-  TORCH_CHECK(o.hypotheses == s * s, "grasp_fcn: model.hypotheses must be ", s * s, " (its cells), got ", o.hypotheses);
+  const std::string why = o.Validate();  // one check of the cells' count, for configs and direct builds
+  TORCH_CHECK(why.empty(), "grasp_fcn: ", why);
   using torch::nn::Conv2dOptions;
-  grid_ = s;
   cell_conv = register_module("cell_conv", torch::nn::Conv2d(Conv2dOptions(128, 128, 3).padding(1)));
   cell_out = register_module("cell_out", torch::nn::Conv2d(Conv2dOptions(128, o.Outputs() / o.hypotheses, 1)));
 }
@@ -34,7 +34,7 @@ torch::Tensor GraspNetImpl::forward(torch::Tensor x) {
 
 torch::Tensor GraspNetImpl::CellsForward(const torch::Tensor& features) {
   const torch::Tensor f = cell_out->forward(torch::relu(cell_conv->forward(features)));  // [B, D + 1, G, G]
-  const int64_t B = f.size(0), D = f.size(1) - 1, G = grid_;
+  const int64_t B = f.size(0), D = f.size(1) - 1, G = f.size(2);
   // The cells' middles in codec units ([-1, 1] across the input); offsets in cells.
   const torch::Tensor middle = (torch::arange(G, f.options()) + 0.5) * (2.0 / G) - 1;
   const torch::Tensor x = middle.view({1, 1, G}) + f.select(1, 0) * (2.0 / G);  // [B, G, G]

@@ -35,7 +35,6 @@ class GraspNetImpl : public torch::nn::Module {
   torch::Tensor CellsForward(const torch::Tensor& features);
 
   int64_t flatten_ = 0;
-  int64_t grid_ = 0;  // grasp_fcn: cells per side
 };
 TORCH_MODULE(GraspNet);
 
