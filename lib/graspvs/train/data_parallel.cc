@@ -5,6 +5,7 @@
 #include <torch/csrc/distributed/c10d/TCPStore.hpp>
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <sstream>
@@ -88,11 +89,23 @@ DataParallel::DataParallel(const WorldEnv& env, const std::string& fingerprint, 
         if (answer != "ok" && verdict == "ok") verdict = "rank " + std::to_string(r) + "'s config differs from rank 0's (" + answer + ")";
       }
       store.set("graspvs/verdict", bytes(verdict));
-      if (verdict != "ok") throw Error("data-parallel: refused to start: " + verdict);
+      if (verdict != "ok") {
+        // The store lives in this process: keep it up until every rank has read the verdict, or
+        // a rank would see a reset connection instead of the line that differs.
+        std::vector<std::string> seen;
+        for (int r = 1; r < env.world_size; ++r) seen.push_back("graspvs/seen/" + std::to_string(r));
+        try {
+          store.wait(seen, std::min(timeout, std::chrono::milliseconds(10000)));
+        } catch (const std::exception&) {
+          // A rank that is gone cannot read it; the refusal below is the message either way.
+        }
+        throw Error("data-parallel: refused to start: " + verdict);
+      }
     } else {
       const std::string diff = FirstDifference(text(store.get("graspvs/config")), fingerprint);
       store.set("graspvs/check/" + std::to_string(env.rank), bytes(diff.empty() ? "ok" : diff));
       const std::string verdict = text(store.get("graspvs/verdict"));
+      store.set("graspvs/seen/" + std::to_string(env.rank), bytes("1"));
       if (verdict != "ok") throw Error("data-parallel: refused to start: " + verdict);
     }
   } catch (const Error&) {
