@@ -79,6 +79,16 @@ TEST(GraspLoss, HypothesesCellLossTrainsEachCellTowardItsOwnPositivesByHand) {
   const torch::Tensor q = torch::zeros({1, 12}).requires_grad_(true);
   HypothesesCellLoss(q, edge, 4, 1).backward();
   EXPECT_NE(q.grad()[0][2].item<float>(), 0.f);  // cell 1 = (column 1, row 0)
+  // quality 0.01: the held cells' score targets are their fits, e^(-0.02 / 0.01) for cell 0 and
+  // e^(-0.005 / 0.01) for cell 3 (empty cells still 0); the score's gradient at logit 0 is
+  // score_weight (1/2 - target) / (B K); the rectangles' gradients are as before.
+  const torch::Tensor r = pred.clone().requires_grad_(true);
+  HypothesesCellLoss(r, all, 4, score_weight, {}, 0.01).backward();
+  EXPECT_NEAR(r.grad()[0][8].item<float>(), score_weight * (0.5 - std::exp(-2.0)) / 4, 1e-6);
+  EXPECT_NEAR(r.grad()[0][9].item<float>(), score_weight * 0.5 / 4, 1e-6);
+  EXPECT_NEAR(r.grad()[0][11].item<float>(), score_weight * (0.5 - std::exp(-0.5)) / 4, 1e-6);
+  EXPECT_NEAR(r.grad()[0][1].item<float>(), p.grad()[0][1].item<float>(), 1e-7);
+  EXPECT_THROW(HypothesesCellLoss(pred, all, 4, 1, {}, -1), c10::Error);
   EXPECT_THROW(HypothesesCellLoss(pred, all, 3, 1), c10::Error);  // not a square
   EXPECT_EQ(HypothesesGrid(16), 4);
   EXPECT_EQ(HypothesesGrid(8), 0);

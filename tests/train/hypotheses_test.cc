@@ -92,6 +92,13 @@ TEST(Hypotheses, OptionsValidate) {
   EXPECT_NE(grid.find("train.hypothesis_assign cell needs model.hypotheses a square (4, 9 or 16), not 8"),
             std::string::npos) << grid;
   EXPECT_EQ(error("model.hypotheses=9"), "");
+  EXPECT_EQ(error("train.hypothesis_score_quality=-1"),
+            "--set train.hypothesis_score_quality=-1: train.hypothesis_score_quality must be in [0, 10] (0: a cell's "
+            "score says whether it holds a grasp's centre)");
+  const std::string quality = test::ErrorMessage(
+      [] { ReadGraspConfig(Config::Load("", {"model.hypotheses=4", "train.hypothesis_score_quality=0.05"})); });
+  EXPECT_NE(quality.find("train.hypothesis_score_quality needs train.hypothesis_assign cell"), std::string::npos)
+      << quality;
 }
 
 }  // namespace

@@ -63,6 +63,8 @@ train:
   hypothesis_score_weight: 0.05  # and the weight of the scores' cross-entropy (toward the winner)
   hypothesis_assign: winner  # winner (the cheapest rectangle trains) | cell (K = G x G: rectangle k
                              # answers for the grasps centred in cell k of a grid over the input)
+  hypothesis_score_quality: 0  # cell: 0, a cell's score target is 1 when it holds a grasp's centre;
+                             # q > 0, exp(-cost / q) of its rectangle's cost to that grasp (its fit)
 augment:                    # grasp CNN training crops (data/augment.h); these values: off (the paper)
   rotation_deg: 0           # rotation uniform in [-r, r] deg (180: any angle)
   scale_min: 1.0            # content scale uniform in [scale_min, scale_max]

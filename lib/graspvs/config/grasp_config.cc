@@ -32,6 +32,10 @@ std::string GraspTrainConfig::Validate() const {
   if (hypothesis_assign == "cell" && model.hypotheses > 1 && HypothesesGrid(model.hypotheses) == 0)
     return "train.hypothesis_assign cell needs model.hypotheses a square (4, 9 or 16), not " +
            std::to_string(model.hypotheses);
+  if (!(hypothesis_score_quality >= 0 && hypothesis_score_quality <= 10))
+    return "train.hypothesis_score_quality must be in [0, 10] (0: a cell's score says whether it holds a grasp's centre)";
+  if (hypothesis_score_quality > 0 && hypothesis_assign != "cell")
+    return "train.hypothesis_score_quality needs train.hypothesis_assign cell";
   if (model.name == "grasp_fcn" && hypothesis_assign != "cell")
     return "train.hypothesis_assign must be cell for grasp_fcn (each of its cells trains toward the grasps centred in it)";
   return eval.Validate();
@@ -84,6 +88,7 @@ GraspTrainConfig ReadGraspConfig(const Config& c) {
   g.hypothesis_relax = c.Get<double>("train.hypothesis_relax");
   g.hypothesis_score_weight = c.Get<double>("train.hypothesis_score_weight");
   g.hypothesis_assign = c.Get<std::string>("train.hypothesis_assign");
+  g.hypothesis_score_quality = c.Get<double>("train.hypothesis_score_quality");
 
   g.eval.rule.max_angle_deg = c.Get<double>("eval.max_angle_deg");
   g.eval.rule.min_jaccard = c.Get<double>("eval.min_jaccard");

@@ -41,6 +41,7 @@ struct GraspTrainConfig {
   // model.hypotheses > 1: the losers' share of the rectangle loss, and the scores' loss weight.
   double hypothesis_relax = 0.05, hypothesis_score_weight = 0.05;
   std::string hypothesis_assign = "winner";  // train.hypothesis_assign: winner | cell
+  double hypothesis_score_quality = 0;       // train.hypothesis_score_quality: cell scores toward their fit
   EvalOptions eval;
   // Every part's Validate() in the order of the keys, then what ties parts together.
   std::string Validate() const;

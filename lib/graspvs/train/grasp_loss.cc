@@ -63,8 +63,9 @@ at::Tensor HypothesesLoss(const at::Tensor& pred, const at::Tensor& all_targets,
 }
 
 at::Tensor HypothesesCellLoss(const at::Tensor& pred, const at::Tensor& all_targets, int hypotheses,
-                              double score_weight, const at::Tensor& weights) {
+                              double score_weight, const at::Tensor& weights, double quality) {
   const int64_t K = hypotheses, G = HypothesesGrid(hypotheses);
+  TORCH_CHECK(quality >= 0, "HypothesesCellLoss: quality >= 0, got ", quality);
   TORCH_CHECK(G > 1, "HypothesesCellLoss: K must be a square > 1, got ", K);
   TORCH_CHECK(all_targets.dim() == 3 && all_targets.size(2) >= 2, "HypothesesCellLoss: targets [B, P, D >= 2], got ",
               all_targets.sizes());
@@ -77,7 +78,8 @@ at::Tensor HypothesesCellLoss(const at::Tensor& pred, const at::Tensor& all_targ
   const torch::Tensor cost = std::get<0>(torch::where(mine, h.cost, torch::full({}, 1e9, h.cost.options())).min(2));
   const torch::Tensor has = mine.any(2).to(pred.scalar_type());  // [B, K]
   const torch::Tensor rect = (cost * has).sum() / has.sum().clamp_min(1);
-  return rect + score_weight * torch::nn::functional::binary_cross_entropy_with_logits(h.scores, has);
+  const torch::Tensor target = quality > 0 ? has * torch::exp(-cost.detach() / quality) : has;
+  return rect + score_weight * torch::nn::functional::binary_cross_entropy_with_logits(h.scores, target);
 }
 
 at::Tensor GraspOutputWeights(int dims, double position, double size, double angle) {

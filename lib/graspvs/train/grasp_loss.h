@@ -27,8 +27,11 @@ at::Tensor HypothesesLoss(const at::Tensor& pred, const at::Tensor& all_targets,
 // positive whose centre lies in cell k (no pull when the cell has none), and score k is the
 // logit that cell k holds a positive's centre (binary cross-entropy). Loss: the mean cost over
 // the cells that hold a positive + score_weight * the mean cross-entropy over all B K cells.
+// quality > 0 (train.hypothesis_score_quality): a held cell's score target is its rectangle's
+// fit instead of 1, exp(-cost / quality) with the cost not differentiated, so that of two cells
+// that hold grasps the top score goes to the one whose rectangle is nearer one (IoU-aware scores).
 at::Tensor HypothesesCellLoss(const at::Tensor& pred, const at::Tensor& all_targets, int hypotheses,
-                              double score_weight, const at::Tensor& weights = {});
+                              double score_weight, const at::Tensor& weights = {}, double quality = 0);
 
 // The weights [D] for the codec's outputs (x, y, w, h, then the angle's one or two outputs), or
 // an undefined tensor when all three are 1 (the paper's MSE, unchanged).
