@@ -6,10 +6,11 @@
 # is never pulled between two grasps. The data side is configs/grasp_sample_cnn.yaml's (the same
 # recipe on the paper's network): every crop rotated by any angle, scaled, mirrored and
 # colour-jittered each epoch, the angle as (cos 2t, sin 2t), a cosine learning rate; 32 epochs of
-# the quick config's crop grid, the forward in bfloat16 (on a CPU without AVX-512 BF16 it is
-# emulated: --set train.precision=float32 is then faster); one view of the whole image.
-# Trains on the whole sample (one object held out to pick checkpoints/best.pt), so it has no test
-# split: its accuracy on new objects is the cross-validation's. About 4 minutes on 2 cores.
+# the quick config's crop grid, the forward in bfloat16 where the CPU has AVX-512 BF16 and in
+# float32 elsewhere (train.precision auto: emulated bfloat16 would take hours); one view of the
+# whole image. Trains on the whole sample (one object held out to pick checkpoints/best.pt), so
+# it has no test split: its accuracy on new objects is the cross-validation's. On 2 cores about
+# 4 minutes with AVX-512 BF16, 16 minutes without (docs/training.md).
 #
 #   build/graspvs train --config configs/grasp_sample.yaml --out runs/grasp_sample
 #   build/graspvs cv --config configs/grasp_sample.yaml --folds 5 --out runs/cv/fcn
@@ -29,7 +30,7 @@ optim:
 train:
   epochs: 32
   batch_size: 32
-  precision: bfloat16
+  precision: auto           # bfloat16 on an AVX-512 BF16 CPU (the numbers below), else float32
   hypothesis_assign: cell
   hypothesis_score_weight: 1
 augment:

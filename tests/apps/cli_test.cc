@@ -449,7 +449,7 @@ TEST(Cli, BenchTrainingReportsPrecisionAndLoader) {
   EXPECT_GT(t["loader_crops_per_s"].get<double>(), 0.0) << r.out;
   const auto bad = RunGraspvs("-q bench --models grasp --runs 2 --train-steps 2 --set train.precision=half");
   EXPECT_EQ(bad.exit_code, 1);
-  EXPECT_NE(bad.err.find("train.precision must be float32 or bfloat16, not 'half'"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("train.precision must be float32, bfloat16 or auto, not 'half'"), std::string::npos) << bad.err;
 }
 
 TEST(Cli, BenchDecodeTimesGraspvsAndOpenCv) {

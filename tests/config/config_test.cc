@@ -73,7 +73,7 @@ TEST(Config, ErrorsNameFileLineAndKey) {
   EXPECT_EQ(ErrorOf("", {"train.epoch=3"}), "--set train.epoch=3: unknown key 'train.epoch'");
   EXPECT_EQ(ErrorOf("", {"train.epochs=0"}), "--set train.epochs=0: train.epochs must be >= 1");
   EXPECT_EQ(ErrorOf("train:\n  precision: float16\n"),
-            "c.yaml:2: train.precision must be float32 or bfloat16, not 'float16'");
+            "c.yaml:2: train.precision must be float32, bfloat16 or auto, not 'float16'");
   EXPECT_EQ(ErrorOf("", {"train"}), "--set train: expected key=value");
   EXPECT_EQ(ErrorOf("", {"train=3"}), "--set train=3: 'train' is a section");
   EXPECT_EQ(ErrorOf("", {"scenes.textures=[{a: 1}]"}),

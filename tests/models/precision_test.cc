@@ -6,12 +6,20 @@
 namespace graspvs {
 namespace {
 
-TEST(Precision, ParsesItsTwoNames) {
+TEST(Precision, ParsesItsNames) {
   Precision p = Precision::kBFloat16;
   ASSERT_TRUE(ParsePrecision("float32", &p));
   EXPECT_EQ(p, Precision::kFloat32);
   ASSERT_TRUE(ParsePrecision("bfloat16", &p));
   EXPECT_EQ(p, Precision::kBFloat16);
+  // auto: bfloat16 only on a CPU that computes it natively.
+  ASSERT_TRUE(ParsePrecision("auto", &p, /*has_bf16=*/false));
+  EXPECT_EQ(p, Precision::kFloat32);
+  ASSERT_TRUE(ParsePrecision("auto", &p, /*has_bf16=*/true));
+  EXPECT_EQ(p, Precision::kBFloat16);
+  ASSERT_TRUE(ParsePrecision("auto", &p));
+  EXPECT_EQ(p, CpuHasBf16() ? Precision::kBFloat16 : Precision::kFloat32);
+  p = Precision::kBFloat16;
   EXPECT_FALSE(ParsePrecision("float16", &p));
   EXPECT_EQ(p, Precision::kBFloat16);  // untouched
   EXPECT_STREQ(ToString(Precision::kFloat32), "float32");

@@ -45,9 +45,10 @@ train:
   loader_workers: 1         # threads cutting crops ahead of the optimiser
   log_every: 10             # steps between metrics.jsonl lines and progress updates
   checkpoint_every: 0       # steps between checkpoints/last.pt besides each epoch end (0: off)
-  precision: float32        # float32 | bfloat16: convolutions and matrix products of the training
+  precision: float32        # float32 | bfloat16 | auto: convolutions and matrix products of the training
                             # forward in bfloat16 (CPU autocast; weights, optimiser, batch norm and
-                            # loss stay float32; evaluation float32); fast on AVX-512 BF16 CPUs only
+                            # loss stay float32; evaluation float32); fast on AVX-512 BF16 CPUs only,
+                            # so auto is bfloat16 there and float32 elsewhere (the log says which)
   init: ""                  # start from these weights (.pt or run folder, same model): fine-tuning
   collective_timeout_s: 300 # data-parallel (--nproc, torchrun variables): how long the ranks wait
                             # to meet and, at most, for one another in a step (a dead rank: at once)

@@ -49,7 +49,7 @@ TrainOptions ReadTrainOptions(const Config& c) {
   t.init = c.Get<std::string>("train.init");
   const std::string precision = c.Get<std::string>("train.precision");
   if (!ParsePrecision(precision, &t.precision))
-    throw c.Invalid("train.precision", "must be float32 or bfloat16, not '" + precision + "'");
+    throw c.Invalid("train.precision", "must be float32, bfloat16 or auto, not '" + precision + "'");
   c.Check(t.Validate());
   return t;
 }

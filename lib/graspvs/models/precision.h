@@ -10,17 +10,18 @@ namespace graspvs {
 
 enum class Precision { kFloat32, kBFloat16 };
 
-// "float32" | "bfloat16"; false for anything else.
-inline bool ParsePrecision(const std::string& name, Precision* out) {
-  if (name != "float32" && name != "bfloat16") return false;
-  *out = name == "bfloat16" ? Precision::kBFloat16 : Precision::kFloat32;
+// Whether this CPU computes bfloat16 natively (AVX-512 BF16); elsewhere bfloat16 is emulated and
+// several times slower than float32.
+inline bool CpuHasBf16() { return __builtin_cpu_supports("avx512bf16"); }
+
+// "float32" | "bfloat16" | "auto" (bfloat16 where the CPU computes it natively, else float32, so a
+// recipe tuned in bfloat16 does not train for hours on a CPU without it); false for anything else.
+inline bool ParsePrecision(const std::string& name, Precision* out, bool has_bf16 = CpuHasBf16()) {
+  if (name != "float32" && name != "bfloat16" && name != "auto") return false;
+  *out = name == "bfloat16" || (name == "auto" && has_bf16) ? Precision::kBFloat16 : Precision::kFloat32;
   return true;
 }
 inline const char* ToString(Precision p) { return p == Precision::kBFloat16 ? "bfloat16" : "float32"; }
-
-// Whether this CPU computes bfloat16 natively (AVX-512 BF16); elsewhere bfloat16 is emulated and
-// slower than float32.
-inline bool CpuHasBf16() { return __builtin_cpu_supports("avx512bf16"); }
 
 // The guard below lives in the LibTorch part of the library (precision.cc).
 

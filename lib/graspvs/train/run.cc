@@ -139,6 +139,9 @@ TrainState RunTrainer(TrainTask& task, torch::optim::Optimizer& optimizer, const
     spdlog::info("weights from {}", path);
   }
   const bool writer = WritesRunFolder(dp);
+  if (cfg.Get<std::string>("train.precision") == "auto")
+    spdlog::info("train.precision auto: {} (this CPU {} AVX-512 BF16)", ToString(t.precision),
+                 CpuHasBf16() ? "has" : "has no");
   if (t.precision == Precision::kBFloat16 && !CpuHasBf16())
     spdlog::warn("train.precision bfloat16: this CPU has no AVX-512 BF16, so bfloat16 is emulated and "
                  "slower than float32");
