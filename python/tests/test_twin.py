@@ -15,6 +15,7 @@ the checkpoints of its fixture tests/python/make_checkpoints.sh).
 import json
 import math
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -573,7 +574,14 @@ class EndToEndTest(unittest.TestCase):
                 py = subprocess.run([sys.executable, "-m", "graspvs.predict", "--threads", "1", "--weights", w,
                                      "--image", path], capture_output=True, text=True, env=_subprocess_env(),
                                     timeout=300)
-                self.assertEqual(cxx.stdout.split("[")[0], py.stdout.split("[")[0], name)
+                # the words equal, each number to its last printed digit (a value on a rounding
+                # boundary, 1.45 deg, may print either way from numbers 1e-4 apart)
+                num = r"-?\d+(?:\.\d+)?"
+                a_line, b_line = cxx.stdout.split("[")[0], py.stdout.split("[")[0]
+                self.assertEqual(re.sub(num, "#", a_line), re.sub(num, "#", b_line), name)
+                for u, v in zip(re.findall(num, a_line), re.findall(num, b_line)):
+                    digits = len(u.split(".")[1]) if "." in u else 0
+                    self.assertLessEqual(abs(float(u) - float(v)), 10.0 ** -digits + 1e-9, "%s: %s" % (name, a_line))
 
     def test_velocity_matches_graspvs(self):
         binary, checkpoint = self._require("GRASPVS_TEST_VS_CHECKPOINT", _env("GRASPVS_REQUIRE_E2E") == "1")
