@@ -29,16 +29,18 @@ TEST(GraspNet, ArchitectureAndParameterCount) {
 }
 
 // grasp_fcn: one rectangle and a score per trunk cell, row-major, each centre an offset (in
-// cells) from its cell's middle, in the codec's units.
-TEST(GraspNet, ConvolutionalCellsAreOffsetsFromTheirMiddles) {
+// cells) from its cell's middle, in the codec's units. G = 6: the trunk's pooled map; G = 12
+// (model.hypotheses 144): conv4's map before that pool, the same weights.
+void ExpectCellsAreOffsetsFromTheirMiddles(int G) {
   ModelOptions o;
   o.name = "grasp_fcn";
   o.angle = "sincos";
-  o.hypotheses = 36;
+  o.hypotheses = G * G;
   GraspNet net = GraspModels().Build("grasp_fcn", o);
   // The paper's trunk, a 3x3 conv 128 -> 128 and a 1x1 conv to 6 + 1 values per cell.
   ConvTrunk trunk(TrunkOptions{3, false});
   EXPECT_EQ(CountTrainable(*net), CountTrainable(*trunk) + (128 * 128 * 9 + 128) + (128 * 7 + 7));
+  EXPECT_EQ(net->trunk->OutputSide(224), G);
   net->eval();
   torch::NoGradGuard g;
   net->cell_out->weight.zero_();
@@ -47,19 +49,25 @@ TEST(GraspNet, ConvolutionalCellsAreOffsetsFromTheirMiddles) {
   net->cell_out->bias[3] = 0.25;  // h
   net->cell_out->bias[6] = 2.0;   // the score
   const torch::Tensor y = net->forward(torch::randn({2, 3, 224, 224}));
-  ASSERT_EQ(y.sizes(), (std::vector<int64_t>{2, 36 * 7}));
+  const int K = G * G;
+  ASSERT_EQ(y.sizes(), (std::vector<int64_t>{2, K * 7}));
   const auto a = y.accessor<float, 2>();
+  const double cell = 2.0 / G;  // a cell's width in codec units
   for (int b = 0; b < 2; ++b)
-    for (int i = 0; i < 6; ++i)
-      for (int j = 0; j < 6; ++j) {
-        const int k = i * 6 + j;
-        EXPECT_NEAR(a[b][6 * k + 0], (j + 0.5) / 3.0 - 1 + 0.5 / 3.0, 1e-6) << k;
-        EXPECT_NEAR(a[b][6 * k + 1], (i + 0.5) / 3.0 - 1, 1e-6) << k;
+    for (int i = 0; i < G; ++i)
+      for (int j = 0; j < G; ++j) {
+        const int k = i * G + j;
+        EXPECT_NEAR(a[b][6 * k + 0], (j + 0.5) * cell - 1 + 0.5 * cell, 1e-6) << k;
+        EXPECT_NEAR(a[b][6 * k + 1], (i + 0.5) * cell - 1, 1e-6) << k;
         EXPECT_FLOAT_EQ(a[b][6 * k + 2], 0.f);
         EXPECT_FLOAT_EQ(a[b][6 * k + 3], 0.25f);
-        EXPECT_FLOAT_EQ(a[b][6 * 36 + k], 2.f);
+        EXPECT_FLOAT_EQ(a[b][6 * K + k], 2.f);
       }
 }
+
+TEST(GraspNet, ConvolutionalCellsAreOffsetsFromTheirMiddles) { ExpectCellsAreOffsetsFromTheirMiddles(6); }
+
+TEST(GraspNet, FineConvolutionalCellsAreConv4sMapBeforeItsPool) { ExpectCellsAreOffsetsFromTheirMiddles(12); }
 
 }  // namespace
 }  // namespace graspvs

@@ -62,14 +62,21 @@ TEST(Hypotheses, ConvolutionalCellsTrainEndToEndAndAnswerWithTheTopScoredRectang
   TrainAndAnswer(4, "cell", "grasp_fcn", 96);
 }
 
+// The finer grid at 96 px: conv4's 4 x 4 map before the trunk's last pool, 16 hypotheses.
+TEST(Hypotheses, FineConvolutionalCellsTrainEndToEndAndAnswerWithTheTopScoredRectangle) {
+  TrainAndAnswer(16, "cell", "grasp_fcn", 96);
+}
+
 TEST(Hypotheses, ConvolutionalCellsOptionsValidate) {
   const auto error = [](std::vector<std::string> set) {
     set.push_back("model.name=grasp_fcn");
     return test::ErrorMessage([&] { ReadGraspConfig(Config::Load("", set)); });
   };
   EXPECT_EQ(error({"model.hypotheses=36", "train.hypothesis_assign=cell"}), "");
+  EXPECT_EQ(error({"model.hypotheses=144", "train.hypothesis_assign=cell"}), "");
   EXPECT_NE(error({"model.hypotheses=16", "train.hypothesis_assign=cell"})
-                .find("model.hypotheses must be 36 for grasp_fcn (its 6 x 6 cells at crop.out_size 224), got 16"),
+                .find("model.hypotheses must be 36 or 144 for grasp_fcn (its 6 x 6 cells at crop.out_size 224, or "
+                      "12 x 12 before the trunk's last pool), got 16"),
             std::string::npos);
   EXPECT_NE(error({"model.hypotheses=36"}).find("train.hypothesis_assign must be cell for grasp_fcn"), std::string::npos);
   EXPECT_NE(error({"crop.out_size=80", "model.hypotheses=1", "train.hypothesis_assign=cell"})

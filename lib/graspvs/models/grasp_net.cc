@@ -13,7 +13,10 @@ const Registry<GraspNet, ModelOptions>& GraspModels() {
 }
 
 GraspNetImpl::GraspNetImpl(const ModelOptions& o) {
-  trunk = register_module("trunk", ConvTrunk(TrunkOptions{3, false}));
+  // grasp_fcn with G x G hypotheses where G is conv4's side: cells on conv4's map, before its pool.
+  const int64_t fine = TrunkOutputSide(o.input_size, false, true, false);
+  const bool last_pool = o.name != "grasp_fcn" || o.hypotheses != fine * fine;
+  trunk = register_module("trunk", ConvTrunk(TrunkOptions{3, false, true, last_pool}));
   const int64_t s = trunk->OutputSide(o.input_size);  // 224 -> 6
   flatten_ = 128 * s * s;
   if (o.name != "grasp_fcn") {

@@ -15,7 +15,8 @@ namespace graspvs {
 
 // grasp_cnn: the shared conv trunk (trunk.h); flatten (4,608 at 224); FC 256 + dropout; FC 256;
 // linear 5. ReLU after every layer but the last.
-// grasp_fcn: the same trunk, then a convolutional head over its G x G cells (6 x 6 at 224):
+// grasp_fcn: the same trunk, then a convolutional head over its G x G cells (6 x 6 at 224; with
+// model.hypotheses 144, conv4's 12 x 12 map before the trunk's last pool, cells of 19 px):
 // conv 3x3 128 + ReLU, conv 1x1 to one rectangle and one score per cell (GraspTargetCodec's
 // hypotheses layout, K = G x G, row-major). Each cell's centre is its own offset from the cell's
 // middle, so the head is the same at every place of the image (translation-equivariant) where

@@ -11,11 +11,13 @@ std::string ModelOptions::Validate() const {
   if (angle != "theta" && angle != "sincos") return "model.angle must be theta or sincos";
   if (name == "grasp_fcn") {
     const int64_t g = TrunkOutputSide(input_size, false);
+    const int64_t fine = TrunkOutputSide(input_size, false, true, false);
     if (g < 2) return "crop.out_size must be >= 96 for grasp_fcn (at least 2 x 2 cells), got " + std::to_string(input_size);
-    if (hypotheses != g * g)
-      return "model.hypotheses must be " + std::to_string(g * g) + " for grasp_fcn (its " + std::to_string(g) + " x " +
-             std::to_string(g) + " cells at crop.out_size " + std::to_string(input_size) + "), got " +
-             std::to_string(hypotheses);
+    if (hypotheses != g * g && hypotheses != fine * fine)
+      return "model.hypotheses must be " + std::to_string(g * g) + " or " + std::to_string(fine * fine) +
+             " for grasp_fcn (its " + std::to_string(g) + " x " + std::to_string(g) + " cells at crop.out_size " +
+             std::to_string(input_size) + ", or " + std::to_string(fine) + " x " + std::to_string(fine) +
+             " before the trunk's last pool), got " + std::to_string(hypotheses);
   } else if (hypotheses < 1 || hypotheses > 16) {
     return "model.hypotheses must be in [1, 16]";
   }
@@ -28,13 +30,15 @@ int ModelOptions::Outputs() const { return GraspOutputs(GraspRectDims(angle == "
 
 namespace graspvs {
 
-int64_t TrunkOutputSide(int64_t s, bool pool_after_conv3, bool conv4) {
+int64_t TrunkOutputSide(int64_t s, bool pool_after_conv3, bool conv4, bool last_pool) {
   auto conv = [](int64_t s, int k, int stride, int pad) { return (s + 2 * pad - k) / stride + 1; };
   s = conv(s, 3, 2, 1) / 2;
   s = conv(s, 3, 2, 1) / 2;
   s = conv(s, 3, 1, 1);
   if (pool_after_conv3) s /= 2;
-  return conv4 ? conv(s, 3, 1, 0) / 2 : s;
+  if (!conv4) return s;
+  s = conv(s, 3, 1, 0);
+  return last_pool ? s / 2 : s;
 }
 
 bool IsVsModelName(const std::string& n) {

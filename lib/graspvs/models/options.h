@@ -46,7 +46,8 @@ struct VsNetOptions {
 bool IsVsModelName(const std::string& name);
 
 // Side of the shared conv trunk's output for an input side s (the same rule for width and
-// height; models/trunk.h): conv1..conv3 with their pools, then, with `conv4`, conv4 + pool.
-int64_t TrunkOutputSide(int64_t s, bool pool_after_conv3, bool conv4 = true);
+// height; models/trunk.h): conv1..conv3 with their pools, then, with `conv4`, conv4 + pool
+// (without `last_pool`, conv4's map before that pool).
+int64_t TrunkOutputSide(int64_t s, bool pool_after_conv3, bool conv4 = true, bool last_pool = true);
 
 }  // namespace graspvs

@@ -21,7 +21,7 @@ ConvTrunkImpl::ConvTrunkImpl(const TrunkOptions& o) : options_(o) {
 }
 
 int64_t ConvTrunkImpl::OutputSide(int64_t s) const {
-  return TrunkOutputSide(s, options_.pool_after_conv3, options_.conv4);
+  return TrunkOutputSide(s, options_.pool_after_conv3, options_.conv4, options_.last_pool);
 }
 
 torch::Tensor ConvTrunkImpl::forward(torch::Tensor x) {
@@ -31,7 +31,8 @@ torch::Tensor ConvTrunkImpl::forward(torch::Tensor x) {
   x = torch::relu(BatchNorm(*bn3, conv3(x)));
   if (options_.pool_after_conv3) x = F::max_pool2d(x, pool);
   if (!conv4) return x;
-  return F::max_pool2d(torch::relu(conv4(x)), pool);
+  x = torch::relu(conv4(x));
+  return options_.last_pool ? F::max_pool2d(x, pool) : x;
 }
 
 RegressionHeadImpl::RegressionHeadImpl(int64_t inputs, int64_t outputs, double dropout) {

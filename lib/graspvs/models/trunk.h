@@ -17,6 +17,7 @@ struct TrunkOptions {
   int in_channels = 3;
   bool pool_after_conv3 = false;
   bool conv4 = true;  // false: stop after conv3 (and its pool), 96 channels out
+  bool last_pool = true;  // false: end at conv4's map, before its pool (grasp_fcn's finer grid)
 };
 
 class ConvTrunkImpl : public torch::nn::Module {
