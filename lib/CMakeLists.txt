@@ -110,6 +110,9 @@ else()
   target_sources(graspvs_torch PRIVATE graspvs/serve/onednn_none.cc)
 endif()
 target_compile_options(graspvs_torch PRIVATE ${TORCH_CXX_FLAGS})
+# LibTorch's headers, parsed once: about half of each file's 20-40 s compile was parsing them
+# (the LibTorch test binary has its own, tests/CMakeLists.txt).
+target_precompile_headers(graspvs_torch PRIVATE <torch/torch.h>)
 target_sources(graspvs_torch PRIVATE graspvs/serve/http_service.cc)
 target_link_libraries(graspvs_torch PRIVATE PkgConfig::HTTPLIB)
 # graspvs export: TorchScript and the weights file through LibTorch, ONNX through libonnx.

@@ -3,6 +3,19 @@ find_package(Boost REQUIRED)  # Boost.Geometry: the independent polygon referenc
 include(GoogleTest)
 
 # Two binaries: what needs no LibTorch (fast to build) and what does; tests/ mirrors lib/graspvs/.
+# The graspvs binary the LibTorch-free suite's CLI tests run: this build's, or another build's
+# (scripts/sanitize.sh passes the Release one, so that the sanitized suite does not build the
+# LibTorch half instrumented: its CLI tests then check the Release binary's behaviour).
+set(GRASPVS_TEST_BINARY "" CACHE FILEPATH "graspvs binary for graspvs_core_tests (empty: this build's)")
+if(GRASPVS_TEST_BINARY)
+  if(NOT EXISTS "${GRASPVS_TEST_BINARY}")
+    message(FATAL_ERROR "GRASPVS_TEST_BINARY: no file at ${GRASPVS_TEST_BINARY}")
+  endif()
+  set(_graspvs_core_binary "${GRASPVS_TEST_BINARY}")
+else()
+  set(_graspvs_core_binary "$<TARGET_FILE:graspvs>")
+endif()
+
 add_executable(graspvs_core_tests
   test_util.cc
   common/files_test.cc
@@ -42,8 +55,10 @@ target_compile_definitions(graspvs_core_tests PRIVATE
   GRASPVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   GRASPVS_PYTHON="/usr/bin/python3"  # Debian's, with python3-torch: the Python twin's CLI test
   GRASPVS_SAMPLE_DIR="${PROJECT_SOURCE_DIR}/datasets/cornell-sample"
-  GRASPVS_BINARY="$<TARGET_FILE:graspvs>")
-add_dependencies(graspvs_core_tests graspvs)
+  GRASPVS_BINARY="${_graspvs_core_binary}")
+if(NOT GRASPVS_TEST_BINARY)
+  add_dependencies(graspvs_core_tests graspvs)
+endif()
 gtest_discover_tests(graspvs_core_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(graspvs_torch_tests
@@ -77,6 +92,9 @@ target_compile_definitions(graspvs_torch_tests PRIVATE
   # What the serve tests expect of the fast paths: oneDNN primitives, not a silent fallback.
   GRASPVS_WITH_ONEDNN=$<BOOL:${GRASPVS_WITH_ONEDNN}>)
 add_dependencies(graspvs_torch_tests graspvs)
+# Its own LibTorch precompiled header (lib/CMakeLists.txt says why): one of the library's would be
+# refused by GCC wherever the two targets' definitions differ.
+target_precompile_headers(graspvs_torch_tests PRIVATE <torch/torch.h>)
 gtest_discover_tests(graspvs_torch_tests DISCOVERY_TIMEOUT 120)
 
 # graspvs as an installed library: `cmake --install` of this build into a temporary prefix,
