@@ -3,8 +3,8 @@
 # with -DGRASPVS_SANITIZE=address,undefined (-O1) and runs the tests there.
 #
 #   scripts/sanitize.sh            the LibTorch-free suite (graspvs_core_tests), as CI runs it; its
-#                                  CLI tests run build/graspvs (Release, uninstrumented: building
-#                                  the LibTorch half under ASan took CI longer than the rest)
+#                                  CLI tests run build/graspvs (Release, uninstrumented), so CI
+#                                  does not build the LibTorch half a second time under ASan
 #   scripts/sanitize.sh --all      every test, the LibTorch ones and the binary too (a long build)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -28,7 +28,7 @@ if ((all)); then
   (cd "$dir" && ctest -j"$jobs" --output-on-failure)
 else
   cmake --build "$dir" -j"$jobs" --target graspvs_core_tests
-  # One gtest shard per core (GoogleTest's own sharding): the suite runs in about half the time.
+  # One gtest shard per core (GoogleTest's own sharding): 4.4 min against 6.9 in one process.
   pids=()
   for ((i = 0; i < jobs; ++i)); do
     GTEST_TOTAL_SHARDS=$jobs GTEST_SHARD_INDEX=$i "$dir/tests/graspvs_core_tests" >"$dir/shard_$i.log" 2>&1 &
