@@ -7,14 +7,6 @@ include(GoogleTest)
 # (scripts/sanitize.sh passes the Release one, so that the sanitized suite does not build the
 # LibTorch half instrumented: its CLI tests then check the Release binary's behaviour).
 set(GRASPVS_TEST_BINARY "" CACHE FILEPATH "graspvs binary for graspvs_core_tests (empty: this build's)")
-if(GRASPVS_TEST_BINARY)
-  if(NOT EXISTS "${GRASPVS_TEST_BINARY}")
-    message(FATAL_ERROR "GRASPVS_TEST_BINARY: no file at ${GRASPVS_TEST_BINARY}")
-  endif()
-  set(_graspvs_core_binary "${GRASPVS_TEST_BINARY}")
-else()
-  set(_graspvs_core_binary "$<TARGET_FILE:graspvs>")
-endif()
 
 add_executable(graspvs_core_tests
   test_util.cc
@@ -55,8 +47,12 @@ target_compile_definitions(graspvs_core_tests PRIVATE
   GRASPVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   GRASPVS_PYTHON="/usr/bin/python3"  # Debian's, with python3-torch: the Python twin's CLI test
   GRASPVS_SAMPLE_DIR="${PROJECT_SOURCE_DIR}/datasets/cornell-sample"
-  GRASPVS_BINARY="${_graspvs_core_binary}")
-if(NOT GRASPVS_TEST_BINARY)
+  GRASPVS_BINARY="$<IF:$<BOOL:${GRASPVS_TEST_BINARY}>,${GRASPVS_TEST_BINARY},$<TARGET_FILE:graspvs>>")
+if(GRASPVS_TEST_BINARY)
+  if(NOT EXISTS "${GRASPVS_TEST_BINARY}")
+    message(FATAL_ERROR "GRASPVS_TEST_BINARY: no file at ${GRASPVS_TEST_BINARY}")
+  endif()
+else()
   add_dependencies(graspvs_core_tests graspvs)
 endif()
 gtest_discover_tests(graspvs_core_tests DISCOVERY_TIMEOUT 60)

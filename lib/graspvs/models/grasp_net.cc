@@ -13,10 +13,7 @@ const Registry<GraspNet, ModelOptions>& GraspModels() {
 }
 
 GraspNetImpl::GraspNetImpl(const ModelOptions& o) {
-  // grasp_fcn with G x G hypotheses where G is conv4's side: cells on conv4's map, before its pool.
-  const int64_t fine = TrunkOutputSide(o.input_size, false, true, false);
-  const bool last_pool = o.name != "grasp_fcn" || o.hypotheses != fine * fine;
-  trunk = register_module("trunk", ConvTrunk(TrunkOptions{3, false, true, last_pool}));
+  trunk = register_module("trunk", ConvTrunk(TrunkOptions{3, false, true, !o.CellsBeforeLastPool()}));
   const int64_t s = trunk->OutputSide(o.input_size);  // 224 -> 6
   flatten_ = 128 * s * s;
   if (o.name != "grasp_fcn") {

@@ -13,7 +13,7 @@ std::string ModelOptions::Validate() const {
     const int64_t g = TrunkOutputSide(input_size, false);
     const int64_t fine = TrunkOutputSide(input_size, false, true, false);
     if (g < 2) return "crop.out_size must be >= 96 for grasp_fcn (at least 2 x 2 cells), got " + std::to_string(input_size);
-    if (hypotheses != g * g && hypotheses != fine * fine)
+    if (hypotheses != g * g && !CellsBeforeLastPool())
       return "model.hypotheses must be " + std::to_string(g * g) + " or " + std::to_string(fine * fine) +
              " for grasp_fcn (its " + std::to_string(g) + " x " + std::to_string(g) + " cells at crop.out_size " +
              std::to_string(input_size) + ", or " + std::to_string(fine) + " x " + std::to_string(fine) +
@@ -22,6 +22,11 @@ std::string ModelOptions::Validate() const {
     return "model.hypotheses must be in [1, 16]";
   }
   return "";
+}
+
+bool ModelOptions::CellsBeforeLastPool() const {
+  const int64_t fine = TrunkOutputSide(input_size, false, true, false);
+  return name == "grasp_fcn" && hypotheses == fine * fine;
 }
 
 int ModelOptions::Outputs() const { return GraspOutputs(GraspRectDims(angle == "sincos"), hypotheses); }

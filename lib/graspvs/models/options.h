@@ -24,6 +24,8 @@ struct ModelOptions {
   int hypotheses = 1;
 
   int Outputs() const;  // the network's output width (GraspOutputs)
+  // grasp_fcn with one hypothesis per cell of conv4's map: its cells sit before the trunk's last pool.
+  bool CellsBeforeLastPool() const;
   std::string Validate() const;  // empty when valid, else "model.<key> ..."
 };
 
