@@ -68,6 +68,7 @@ add_executable(graspvs_torch_tests
   train/resume_test.cc
   train/vs_train_test.cc
   train/cv_test.cc
+  train/ensemble_test.cc
   train/grasp_loss_test.cc
   train/hypotheses_test.cc
   eval/grasp_eval_test.cc

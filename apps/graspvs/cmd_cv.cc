@@ -11,7 +11,8 @@ namespace graspvs::app {
 void RegisterCv(CLI::App& root) {
   auto* cmd = root.add_subcommand(
       "cv", "cross-validate the grasp recipe: K folds of objects (or images), every image scored once, whole");
-  static std::string config, out, resume, rescore;
+  static std::string config, out, resume;
+  static std::vector<std::string> rescore;
   static std::vector<std::string> sets;
   static CvOptions options;
   static bool json = false;
@@ -23,7 +24,8 @@ void RegisterCv(CLI::App& root) {
   cmd->add_option("--out", out, "a new cv folder");
   cmd->add_option("--resume", resume, "continue the cv in this folder (scored folds are kept)");
   cmd->add_option("--rescore", rescore,
-                  "score a finished cv's fold models again into --out, under --set predict.* (nothing trains)");
+                  "score a finished cv's fold models again into --out, under --set predict.* (nothing trains); "
+                  "several cv folders on the same folds (--rescore A --rescore B): each fold's models as an ensemble");
   cmd->add_flag("--json", json, "print one JSON object");
   cmd->callback([] {
     nlohmann::json r;

@@ -12,6 +12,7 @@
 #include "graspvs/data/cornell.h"
 #include "graspvs/data/splits.h"
 #include "graspvs/eval/stats.h"
+#include "graspvs/serve/grasp_predictor.h"
 #include "graspvs/serve/runtime.h"
 #include "test_util.h"
 
@@ -112,22 +113,47 @@ TEST_F(Cv, RescoreScoresTheSameModelsUnderOtherTestTimeViews) {
   test::TempDir t;
   const nlohmann::json r = CrossValidate(Tiny(), CvOptions{2, "ow", ""}, t / "cv");
   // No change: the same scores, image by image, and nothing trained.
-  const nlohmann::json same = RescoreCrossValidation(t / "cv", {}, t / "same");
+  const nlohmann::json same = RescoreCrossValidation({t / "cv"}, {}, t / "same");
   EXPECT_EQ(same["correct"], r["correct"]);
   EXPECT_EQ(Read(t / "same/fold_1/score.json")["per_image"], Read(t / "cv/fold_1/score.json")["per_image"]);
   EXPECT_FALSE(fs::exists(t / "same/fold_0/checkpoints"));
   EXPECT_EQ(Read(t / "same/fold_0/score.json")["model"], t / "cv/fold_0");
   EXPECT_EQ(same["train_seconds"], r["train_seconds"]);
   // 4 rotations: each fold's predictions change (a tiny model is not rotation-invariant).
-  const nlohmann::json turned = RescoreCrossValidation(t / "cv", {"predict.rotations=4"}, t / "turned");
+  const nlohmann::json turned = RescoreCrossValidation({t / "cv"}, {"predict.rotations=4"}, t / "turned");
   EXPECT_EQ(turned["test_time_views"], 4);
   EXPECT_EQ(turned["images"], 85);
   EXPECT_NE(Read(t / "turned/fold_0/score.json")["per_image"], Read(t / "cv/fold_0/score.json")["per_image"]);
   // Only scoring keys; never over a folder; only a finished cv.
-  EXPECT_THROW(RescoreCrossValidation(t / "cv", {"train.epochs=3"}, t / "x"), OptionError);
-  EXPECT_THROW(RescoreCrossValidation(t / "cv", {}, t / "turned"), Error);
+  EXPECT_THROW(RescoreCrossValidation({t / "cv"}, {"train.epochs=3"}, t / "x"), OptionError);
+  EXPECT_THROW(RescoreCrossValidation({t / "cv"}, {}, t / "turned"), Error);
   fs::remove(t / "cv/fold_1/score.json");
-  EXPECT_THROW(RescoreCrossValidation(t / "cv", {}, t / "y"), Error);
+  EXPECT_THROW(RescoreCrossValidation({t / "cv"}, {}, t / "y"), Error);
+}
+
+// Several cv runs on the same folds: each fold scored by the ensemble of their fold models.
+TEST_F(Cv, RescoreOfSeveralRunsScoresEachFoldByTheirEnsemble) {
+  test::TempDir t;
+  const nlohmann::json a = CrossValidate(Tiny(), CvOptions{2, "ow", ""}, t / "a");
+  const nlohmann::json b = CrossValidate(Tiny().With({"seed=5"}), CvOptions{2, "ow", t / "a/folds.json"}, t / "b");
+  const nlohmann::json e = RescoreCrossValidation({t / "a", t / "b"}, {}, t / "e");
+  EXPECT_EQ(e["images"], 85);
+  EXPECT_DOUBLE_EQ(e["train_seconds"].get<double>(), a["train_seconds"].get<double>() + b["train_seconds"].get<double>());
+  const nlohmann::json fold = Read(t / "e/fold_0/score.json");
+  EXPECT_EQ(fold["members"], 2);
+  EXPECT_EQ(fold["model"], nlohmann::json({t / "a/fold_0", t / "b/fold_0"}));
+  // The rectangle scored is the two models' averaged prediction on that image.
+  const CornellDataset ds = LoadCornell(test::SampleDir());
+  GraspPredictor both = GraspPredictor::FromCheckpoints({t / "a/fold_0", t / "b/fold_0"});
+  const nlohmann::json& im = fold["per_image"][0];
+  const GraspRect r = both.Predict(cv::imread(ds.images[ds.IndexOf(im["id"].get<int>())].image_path));
+  EXPECT_NEAR(im["rect"]["x"].get<double>(), r.x, 1e-6);
+  EXPECT_NEAR(im["rect"]["y"].get<double>(), r.y, 1e-6);
+  EXPECT_NEAR(im["rect"]["theta_deg"].get<double>(), r.theta * 180 / M_PI, 1e-6);
+  // Other folds are refused: each member must have tested the fold's images.
+  CrossValidate(Tiny().With({"seed=6"}), CvOptions{2, "ow", ""}, t / "c");
+  ASSERT_NE(Read(t / "c/folds.json"), Read(t / "a/folds.json"));
+  EXPECT_THROW(RescoreCrossValidation({t / "a", t / "c"}, {}, t / "x"), OptionError);
 }
 
 TEST_F(Cv, BadInputFailsBeforeAnyTraining) {

@@ -68,6 +68,8 @@ TEST_P(ResumeIn, StoppedRunContinuesWithIdenticalLosses) {
   // Stop mid-epoch 1 (step 3), resume to the end.
   TrainGrasp(Config::Load("", Tiny("train.max_steps=3")), t / "split");
   EXPECT_EQ(Losses(t / "split").size(), 3u);
+  EXPECT_EQ(ResumeGrasp(t / "split", {})["steps"], 3);  // at its train.max_steps already: no step
+  EXPECT_EQ(Losses(t / "split").size(), 3u);
   const nlohmann::json resumed = ResumeGrasp(t / "split", {"train.max_steps=0"});
   EXPECT_EQ(resumed["steps"], whole["steps"]);
   const std::vector<double> got = Losses(t / "split");

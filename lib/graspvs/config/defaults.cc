@@ -66,6 +66,8 @@ train:
                              # answers for the grasps centred in cell k of a grid over the input)
   hypothesis_score_quality: 0  # cell: 0, a cell's score target is 1 when it holds a grasp's centre;
                              # q > 0, exp(-cost / q) of its rectangle's cost to that grasp (its fit)
+  ensemble: 1                # grasp CNN: N > 1 trains N models (seeds seed .. seed + N - 1, the same
+                             # splits) into RUN/member_<k>/; readers of RUN average their outputs
 augment:                    # grasp CNN training crops (data/augment.h); these values: off (the paper)
   rotation_deg: 0           # rotation uniform in [-r, r] deg (180: any angle)
   scale_min: 1.0            # content scale uniform in [scale_min, scale_max]

@@ -74,6 +74,9 @@ void LoadCheckpointWeights(const std::string& path, torch::nn::Module& model) {
 }
 
 std::string ResolveCheckpoint(const std::string& p) {
+  if (const auto members = EnsembleMembers(p); !members.empty())
+    throw Error(p + ": an ensemble of " + std::to_string(members.size()) +
+                " models (ensemble.json), not one checkpoint: give one member's folder, " + members[0]);
   if (fs::is_directory(p)) {
     const fs::path best = fs::path(p) / "checkpoints" / "best.pt";
     if (!fs::exists(best)) throw Error(p + ": run folder without checkpoints/best.pt");

@@ -37,7 +37,8 @@ std::string CheckpointConfig(CheckpointFile& file);
 void LoadCheckpointWeights(const std::string& path, torch::nn::Module& model);
 void LoadCheckpointWeights(CheckpointFile& file, torch::nn::Module& model);
 
-// A --checkpoint argument: a .pt file, or a run folder (its checkpoints/best.pt).
+// A --checkpoint argument: a .pt file, or a run folder (its checkpoints/best.pt). An ensemble's
+// run folder is an Error that names its members: it is not one model.
 std::string ResolveCheckpoint(const std::string& path_or_run);
 
 }  // namespace graspvs

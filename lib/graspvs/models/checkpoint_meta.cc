@@ -1,9 +1,11 @@
 #include "graspvs/models/checkpoint_meta.h"
 
 #include <cmath>
+#include <filesystem>
 #include <limits>
 
 #include "graspvs/common/error.h"
+#include "graspvs/common/files.h"
 
 namespace graspvs {
 
@@ -67,6 +69,22 @@ std::string CheckpointMetaJson(const CheckpointMeta& meta) {
   };
   if (meta.weights_crc32) m["weights_crc32"] = *meta.weights_crc32;
   return m.dump();
+}
+
+namespace fs = std::filesystem;
+
+std::vector<std::string> EnsembleMembers(const std::string& p) {
+  const fs::path index = fs::path(p) / "ensemble.json";
+  if (!fs::is_directory(p) || !fs::exists(index)) return {};
+  const nlohmann::json j = ReadJsonFile(index.string());
+  std::vector<std::string> members;
+  if (!j.contains("members") || !j["members"].is_array() || j["members"].empty())
+    throw Error(index.string() + ": \"members\" must be a non-empty list of member folders");
+  for (const auto& m : j["members"]) {
+    if (!m.is_string()) throw Error(index.string() + ": \"members\" must list folder names");
+    members.push_back((fs::path(p) / m.get<std::string>()).string());  // relative to the run folder
+  }
+  return members;
 }
 
 }  // namespace graspvs

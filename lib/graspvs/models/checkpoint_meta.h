@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace graspvs {
 
@@ -29,5 +30,10 @@ CheckpointMeta ParseCheckpointMeta(const std::string& text, const std::string& p
 
 // The text ParseCheckpointMeta reads back.
 std::string CheckpointMetaJson(const CheckpointMeta& meta);
+
+// The member run folders of an ensemble's run folder (train.ensemble > 1: its ensemble.json,
+// the members' names relative to it), or nothing when `path_or_run` is a checkpoint file or a
+// single model's run folder.
+std::vector<std::string> EnsembleMembers(const std::string& path_or_run);
 
 }  // namespace graspvs

@@ -41,6 +41,7 @@ GraspPredictor PlainPredictor(GraspNet model, const CropOptions& crop, const Gra
 }
 
 GraspPredictor GraspPredictor::FromCheckpoint(const std::string& path_or_run, bool fast) {
+  if (const auto members = EnsembleMembers(path_or_run); !members.empty()) return FromCheckpoints(members, fast);
   const std::string path = ResolveCheckpoint(path_or_run);
   // The checkpoint's own config says how to rebuild the model.
   CheckpointFile file = OpenCheckpoint(path);
@@ -60,6 +61,29 @@ GraspPredictor GraspPredictor::FromCheckpoint(const std::string& path_or_run, bo
   return p;
 }
 
+GraspPredictor GraspPredictor::FromCheckpoints(const std::vector<std::string>& paths, bool fast) {
+  if (paths.empty()) throw OptionError("an ensemble needs at least one checkpoint");
+  GraspPredictor first = FromCheckpoint(paths[0], fast);
+  if (paths.size() == 1) return first;
+  std::vector<std::function<torch::Tensor(const torch::Tensor&)>> forwards{first.impl_->forward};
+  for (size_t i = 1; i < paths.size(); ++i) {
+    GraspPredictor m = FromCheckpoint(paths[i], fast);
+    const CropOptions &a = first.impl_->crop, &b = m.impl_->crop;
+    const GraspTargetCodec &ca = first.impl_->codec, &cb = m.impl_->codec;
+    if (a.window != b.window || a.out_size != b.out_size || ca.angle != cb.angle || ca.hypotheses != cb.hypotheses)
+      throw OptionError(m.impl_->checkpoint + ": an ensemble's members share crop.window, crop.out_size, " +
+                        "model.angle and model.hypotheses; it differs from " + first.impl_->checkpoint);
+    first.impl_->more.push_back(m.impl_->model);
+    forwards.push_back(m.impl_->forward);
+  }
+  first.impl_->forward = [forwards](const torch::Tensor& x) {
+    torch::Tensor sum = forwards[0](x);
+    for (size_t i = 1; i < forwards.size(); ++i) sum = sum + forwards[i](x);
+    return sum / static_cast<double>(forwards.size());
+  };
+  return first;
+}
+
 GraspPredictor GraspPredictor::Untrained(bool fast) {
   const GraspTrainConfig g = ReadGraspConfig(Config::Defaults());
   torch::manual_seed(g.seed);
@@ -77,7 +101,12 @@ void GraspPredictor::SetTestTime(const TestTimeAugment& t) {
   if (const std::string why = t.Validate(); !why.empty()) throw OptionError(why);
   impl_->tta = t;
 }
-int64_t GraspPredictor::parameters() const { return CountTrainable(*impl_->model); }
+int GraspPredictor::members() const { return 1 + static_cast<int>(impl_->more.size()); }
+int64_t GraspPredictor::parameters() const {
+  int64_t n = CountTrainable(*impl_->model);
+  for (const GraspNet& m : impl_->more) n += CountTrainable(*m);
+  return n;
+}
 const std::string& GraspPredictor::checkpoint() const { return impl_->checkpoint; }
 
 std::vector<GraspRect> GraspPredictor::PredictInputs(const float* nhwc, int n,

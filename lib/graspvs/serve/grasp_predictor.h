@@ -27,6 +27,11 @@ class GraspPredictor {
   // stored in the checkpoint. `fast` selects the inference path of serve/ (folded batch norm,
   // channels-last); otherwise the plain module runs in eval mode.
   static GraspPredictor FromCheckpoint(const std::string& path_or_run, bool fast = true);
+  // An ensemble: the members' raw outputs are averaged before decoding (for grasp_fcn, each
+  // cell's score and rectangle over the members, then the top cell). The members must share the
+  // input (crop.window, crop.out_size) and the outputs (model.angle, model.hypotheses); the
+  // test-time views are the first member's. One path is FromCheckpoint's predictor.
+  static GraspPredictor FromCheckpoints(const std::vector<std::string>& paths_or_runs, bool fast = true);
   // The default model with freshly initialised (seeded) weights: for benchmarks, where the
   // weights do not change the speed.
   static GraspPredictor Untrained(bool fast = true);
@@ -38,8 +43,9 @@ class GraspPredictor {
   const GraspTargetCodec& codec() const;  // the raw outputs' meaning
   const TestTimeAugment& test_time() const;  // predict.*: the views Predict() averages
   void SetTestTime(const TestTimeAugment& t);  // throws OptionError on an invalid one
-  const std::string& checkpoint() const;
-  int64_t parameters() const;  // trainable parameters
+  const std::string& checkpoint() const;  // the first member's
+  int members() const;  // models averaged: 1, or an ensemble's size
+  int64_t parameters() const;  // trainable parameters (of all the members)
   // Rectangles in input pixels for n inputs laid out NHWC (normalised by ImageToInput).
   // `raw`, when given, receives the raw outputs (codec().Outputs() per input).
   std::vector<GraspRect> PredictInputs(const float* nhwc, int n, std::vector<float>* raw = nullptr);

@@ -5,6 +5,7 @@
 #include <torch/torch.h>
 
 #include <functional>
+#include <vector>
 
 #include "graspvs/data/augment.h"
 #include "graspvs/data/grasp_codec.h"
@@ -15,6 +16,7 @@ namespace graspvs {
 
 struct GraspPredictor::Impl {
   GraspNet model{nullptr};
+  std::vector<GraspNet> more;  // an ensemble's other members (forward averages them all)
   CropOptions crop;
   GraspTargetCodec codec;
   TestTimeAugment tta;  // predict.*

@@ -18,6 +18,7 @@
 #include "graspvs/eval/grasp_eval.h"
 #include "graspvs/viz/overlay.h"
 #include "graspvs/eval/stats.h"
+#include "graspvs/models/checkpoint_meta.h"
 #include "graspvs/serve/grasp_predictor.h"
 #include "graspvs/config/grasp_config.h"
 #include "graspvs/train/grasp_train.h"
@@ -40,31 +41,40 @@ std::string FoldDir(const std::string& out, int k) { return out + "/fold_" + std
 // Scores fold k's images with the model in model_dir; `training` (train_seconds, steps, ...)
 // goes into score.json as it is.
 nlohmann::json ScoreFold(const GraspTrainConfig& g, const CornellDataset& ds, const ImageCache& cache,
-                         const Folds& folds, int k, const std::string& model_dir, const std::string& score_path,
-                         const nlohmann::json& training);
+                         const Folds& folds, int k, const std::vector<std::string>& model_dirs,
+                         const std::string& score_path, const nlohmann::json& training);
 
 // Trains fold k (or resumes it) and scores its images; the score is written last, so a fold
-// with a score.json is done. With `models_from` (a finished cv folder), nothing is trained: its
-// fold k model is scored under this config's predict.* and rule.
+// with a score.json is done. With `models_from` (finished cv folders on the same folds), nothing
+// is trained: their fold k models are scored, as an ensemble when there are several, under this
+// config's predict.* and rule.
 nlohmann::json RunFold(const Config& cfg, const GraspTrainConfig& g, const CornellDataset& ds,
                        const ImageCache& cache, const Folds& folds, int k, const std::string& out,
-                       const std::string& models_from) {
+                       const std::vector<std::string>& models_from) {
   const std::string dir = FoldDir(out, k), score_path = dir + "/score.json";
   if (fs::exists(score_path)) return ReadJsonFile(score_path);
   if (!models_from.empty()) {
-    const std::string model_dir = FoldDir(models_from, k);
-    if (!fs::exists(model_dir + "/score.json"))
-      throw Error(model_dir + ": fold " + std::to_string(k) + " is not finished: resume that cv first");
-    const nlohmann::json before = ReadJsonFile(model_dir + "/score.json");
+    std::vector<std::string> model_dirs;
+    double train_seconds = 0;
+    int steps = 0;
+    for (const std::string& from : models_from) {
+      const std::string model_dir = FoldDir(from, k);
+      if (!fs::exists(model_dir + "/score.json"))
+        throw Error(model_dir + ": fold " + std::to_string(k) + " is not finished: resume that cv first");
+      const nlohmann::json before = ReadJsonFile(model_dir + "/score.json");
+      train_seconds += before["train_seconds"].get<double>();
+      steps += before.value("steps", 0);
+      model_dirs.push_back(model_dir);
+    }
     fs::create_directories(dir);
-    return ScoreFold(g, ds, cache, folds, k, model_dir, score_path,
-                     {{"train_seconds", before["train_seconds"]}, {"resumed", false}, {"steps", before["steps"]},
-                      {"model", model_dir}});
+    return ScoreFold(g, ds, cache, folds, k, model_dirs, score_path,
+                     {{"train_seconds", train_seconds}, {"resumed", false}, {"steps", steps},
+                      {"model", model_dirs.size() == 1 ? nlohmann::json(model_dirs[0]) : nlohmann::json(model_dirs)}});
   }
   const auto t0 = std::chrono::steady_clock::now();
   nlohmann::json trained;
   bool resumed = false;
-  if (fs::exists(dir + "/checkpoints/last.pt")) {
+  if (fs::exists(dir + "/checkpoints/last.pt") || !EnsembleMembers(dir).empty()) {
     spdlog::info("cv: fold {}/{}: resuming {}", k + 1, folds.size(), dir);
     trained = ResumeGrasp(dir, {});
     resumed = true;
@@ -81,15 +91,15 @@ nlohmann::json RunFold(const Config& cfg, const GraspTrainConfig& g, const Corne
   }
   const double train_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return ScoreFold(g, ds, cache, folds, k, dir, score_path,
+  return ScoreFold(g, ds, cache, folds, k, {dir}, score_path,
                    {{"train_seconds", train_seconds}, {"resumed", resumed}, {"steps", trained.value("steps", 0)},
                     {"model", dir}});
 }
 
 nlohmann::json ScoreFold(const GraspTrainConfig& g, const CornellDataset& ds, const ImageCache& cache,
-                         const Folds& folds, int k, const std::string& model_dir, const std::string& score_path,
-                         const nlohmann::json& training) {
-  GraspPredictor predictor = GraspPredictor::FromCheckpoint(model_dir);
+                         const Folds& folds, int k, const std::vector<std::string>& model_dirs,
+                         const std::string& score_path, const nlohmann::json& training) {
+  GraspPredictor predictor = GraspPredictor::FromCheckpoints(model_dirs);
   predictor.SetTestTime(g.predict);  // the cv config's, which a rescore may change
   const std::vector<int> indices = ImageIndices(ds, folds.images[k]);
   const std::vector<ImageScore> scores = ScoreImages(predictor, ds, cache, indices, g.eval.rule);
@@ -109,6 +119,7 @@ nlohmann::json ScoreFold(const GraspTrainConfig& g, const CornellDataset& ds, co
                           {"correct", correct},
                           {"accuracy", scores.empty() ? 0.0 : double(correct) / scores.size()},
                           {"test_time_views", g.predict.Views()},
+                          {"members", predictor.members()},
                           {"per_image", images}};
   score.update(training);
   WriteJsonFile(score_path, score);
@@ -118,7 +129,7 @@ nlohmann::json ScoreFold(const GraspTrainConfig& g, const CornellDataset& ds, co
 }
 
 nlohmann::json Run(const Config& cfg, const CvOptions& o, const std::string& out, bool resume,
-                   const std::string& models_from = "") {
+                   const std::vector<std::string>& models_from = {}) {
   const GraspTrainConfig g = ReadGraspConfig(cfg);
   const CornellDataset ds = LoadCornell(g.data_root);
   const std::string folds_path = out + "/folds.json";
@@ -232,10 +243,12 @@ nlohmann::json ResumeCrossValidation(const std::string& out) {
   return Run(Config::Load(out + "/config.yaml"), CvOptions{}, out, true);
 }
 
-nlohmann::json RescoreCrossValidation(const std::string& from, const std::vector<std::string>& overrides,
+nlohmann::json RescoreCrossValidation(const std::vector<std::string>& from, const std::vector<std::string>& overrides,
                                       const std::string& out) {
-  if (!fs::exists(from + "/folds.json") || !fs::exists(from + "/config.yaml"))
-    throw Error(from + ": not a cv folder (no folds.json and config.yaml)");
+  if (from.empty()) throw OptionError("--rescore needs a finished cv folder");
+  for (const std::string& f : from)
+    if (!fs::exists(f + "/folds.json") || !fs::exists(f + "/config.yaml"))
+      throw Error(f + ": not a cv folder (no folds.json and config.yaml)");
   for (const std::string& o : overrides) {
     const std::string key = o.substr(0, o.find('='));
     if (key.rfind("predict.", 0) != 0 && key != "eval.max_angle_deg" && key != "eval.min_jaccard")
@@ -244,9 +257,16 @@ nlohmann::json RescoreCrossValidation(const std::string& from, const std::vector
   }
   if (fs::exists(out) && !fs::is_empty(out))
     throw Error(out + " is not empty: choose another --out");
-  const Config cfg = Config::Load(from + "/config.yaml", overrides);
+  const Config cfg = Config::Load(from[0] + "/config.yaml", overrides);
+  // An ensemble's members must have tested the same images in each fold.
+  const CornellDataset ds = LoadCornell(ReadGraspConfig(cfg).data_root);
+  const Folds first = ReadFolds(from[0] + "/folds.json", ds);
+  for (size_t i = 1; i < from.size(); ++i)
+    if (ReadFolds(from[i] + "/folds.json", ds).images != first.images)
+      throw OptionError(from[i] + "/folds.json: not the folds of " + from[0] +
+                        " (an ensemble's cv folders must share their folds: train them with --folds-file)");
   CvOptions o;
-  o.folds_file = from + "/folds.json";
+  o.folds_file = from[0] + "/folds.json";
   return Run(cfg, o, out, false, from);
 }
 

@@ -30,11 +30,13 @@ nlohmann::json CrossValidate(const Config& cfg, const CvOptions& options, const 
 // Continues a killed cv: scored folds are kept, a fold with a checkpoint resumes from it, the
 // rest train from scratch. The result is the one an uninterrupted run gives.
 nlohmann::json ResumeCrossValidation(const std::string& out_dir);
-// Scores the fold models of the finished cv in `from_dir` again, into a new cv folder `out_dir`,
+// Scores the fold models of the finished cv in `from_dirs` again, into a new cv folder `out_dir`,
 // under `overrides` of the keys that change only how a trained model is scored (predict.*, the
 // test-time views, and eval.max_angle_deg / eval.min_jaccard); nothing is trained. Same folds,
-// same models: the difference is the setting's alone.
-nlohmann::json RescoreCrossValidation(const std::string& from_dir, const std::vector<std::string>& overrides,
-                                      const std::string& out_dir);
+// same models: the difference is the setting's alone. Several folders (cv runs on the same folds,
+// say of other seeds) score each fold as the ensemble of their fold models
+// (GraspPredictor::FromCheckpoints); the config is the first folder's.
+nlohmann::json RescoreCrossValidation(const std::vector<std::string>& from_dirs,
+                                      const std::vector<std::string>& overrides, const std::string& out_dir);
 
 }  // namespace graspvs

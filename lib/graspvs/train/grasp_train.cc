@@ -19,6 +19,9 @@
 #include "graspvs/train/checkpoint.h"
 #include "graspvs/config/grasp_config.h"
 #include "graspvs/train/data_parallel.h"
+#include "graspvs/train/launch.h"
+#include "graspvs/models/checkpoint.h"
+#include "graspvs/common/files.h"
 #include "graspvs/train/grasp_loss.h"
 #include "graspvs/train/run.h"
 #include "graspvs/train/trainer.h"
@@ -213,12 +216,77 @@ nlohmann::json BenchGraspTraining(const Config& cfg, int warmup, int steps) {
           {"loader_crops_per_s", loader_crops_per_s}, {"precision", ToString(g.train.precision)}};
 }
 
+namespace fs = std::filesystem;
+
+namespace {
+
+// train.ensemble N > 1: the run folder holds N runs, member_<k>/, trained one after the other
+// with seeds seed + k on the folder's one splits.json; its ensemble.json names them, which is
+// what makes every reader of the folder (GraspPredictor::FromCheckpoint) average them. A resume
+// continues the member that was training and trains the rest.
+nlohmann::json RunEnsemble(const Config& cfg, const GraspTrainConfig& g, const std::string& run_dir, bool resume) {
+  if (WorldEnv::FromEnvironment().distributed())
+    throw OptionError("train.ensemble > 1 trains its members one after the other in one process: drop --nproc");
+  const std::string index = run_dir + "/ensemble.json", splits_path = run_dir + "/splits.json";
+  if (!resume && (fs::exists(index) || fs::exists(run_dir + "/checkpoints/last.pt")))
+    throw Error(run_dir + " already holds a run: resume it with --resume " + run_dir + " or choose another --out");
+  std::error_code ec;
+  fs::create_directories(run_dir, ec);
+  if (ec) throw Error(run_dir + ": cannot create the run folder: " + ec.message());
+  const RunFolderLock lock(run_dir);
+  std::vector<std::string> names;
+  for (int k = 0; k < g.ensemble; ++k) names.push_back("member_" + std::to_string(k));
+  if (resume) {
+    const size_t had = EnsembleMembers(run_dir).size();
+    if (had != names.size())
+      throw OptionError(run_dir + ": an ensemble of " + std::to_string(had) + " models; train.ensemble " +
+                        std::to_string(g.ensemble) + " cannot change on resume");
+  } else {
+    const CornellDataset ds = LoadCornell(g.data_root);
+    const Splits splits = g.split_file.empty() ? MakeSplits(ds, g.split) : ReadSplits(g.split_file, ds);
+    if (splits.mode != g.split.mode)
+      throw cfg.Invalid("data.split_file", "holds a " + ToString(splits.mode) + " split but data.split is " +
+                                               ToString(g.split.mode));
+    WriteSplits(splits, splits_path);
+    cfg.Write(run_dir + "/config.yaml");
+    nlohmann::json seeds = nlohmann::json::array();
+    for (int k = 0; k < g.ensemble; ++k) seeds.push_back(g.seed + k);
+    WriteJsonFile(index, {{"members", names}, {"seeds", seeds}});  // last: it marks the folder an ensemble
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  nlohmann::json members = nlohmann::json::array();
+  int64_t steps = 0;
+  for (int k = 0; k < g.ensemble; ++k) {
+    const std::string dir = run_dir + "/" + names[k];
+    spdlog::info("ensemble {}: member {}/{} (seed {})", run_dir, k + 1, g.ensemble, g.seed + k);
+    const nlohmann::json r =
+        fs::exists(dir + "/checkpoints/last.pt")
+            ? ResumeGrasp(dir, {})
+            : TrainGrasp(cfg.With({"seed=" + std::to_string(g.seed + k), "train.ensemble=1",
+                                   "data.split_file=" + splits_path}),
+                         dir);
+    steps += r.value("steps", int64_t{0});
+    members.push_back(r);
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return {{"run", run_dir}, {"steps", steps}, {"seconds", seconds}, {"members", members}};
+}
+
+}  // namespace
+
 nlohmann::json TrainGrasp(const Config& cfg, const std::string& run_dir) {
   const GraspTrainConfig g = ReadGraspConfig(cfg);
+  if (g.ensemble > 1) return RunEnsemble(cfg, g, run_dir, false);
   return RunInWorld(cfg, g.train, run_dir, false, NewRun, [&](DataParallel* dp) { return Run(cfg, g, run_dir, false, dp); });
 }
 
 nlohmann::json ResumeGrasp(const std::string& run_dir, const std::vector<std::string>& overrides) {
+  if (!EnsembleMembers(run_dir).empty()) {
+    if (!overrides.empty())  // a member's config is the ensemble's plus its seed: one place to change it
+      throw OptionError(run_dir + ": an ensemble resumes as it was configured; drop the --set overrides");
+    const Config cfg = Config::Load(run_dir + "/config.yaml");
+    return RunEnsemble(cfg, ReadGraspConfig(cfg), run_dir, true);
+  }
   const Config cfg = ResumableConfig(run_dir, overrides);
   const GraspTrainConfig g = ReadGraspConfig(cfg);
   return RunInWorld(cfg, g.train, run_dir, true, LockedRun, [&](DataParallel* dp) { return Run(cfg, g, run_dir, true, dp); });

@@ -25,7 +25,8 @@ void Trainer::SetDataParallel(DataParallel* dp) {
 void Trainer::Train() {
   using Clock = std::chrono::steady_clock;
   for (auto& h : hooks_) h->BeforeTrain(*this);
-  while (state_.epoch < state_.epochs && !state_.stopped_early) {
+  const auto steps_left = [this] { return state_.max_steps == 0 || state_.step < state_.max_steps; };
+  while (state_.epoch < state_.epochs && !state_.stopped_early && steps_left()) {  // a resumed run may be done
     task_.model()->train();
     task_.BeginEpoch(state_.epoch, state_.batch_in_epoch);
     double loss_sum = 0;
@@ -53,7 +54,7 @@ void Trainer::Train() {
       loss_sum += state_.loss;
       ++loss_n;
       for (auto& h : hooks_) h->AfterStep(*this);
-      if (state_.max_steps > 0 && state_.step >= state_.max_steps) {
+      if (!steps_left()) {
         state_.stopped_early = state_.batch_in_epoch < state_.batches_per_epoch;
         break;
       }
@@ -66,7 +67,7 @@ void Trainer::Train() {
     task_.model()->eval();
     state_.val = task_.Validate();
     for (auto& h : hooks_) h->AfterEpoch(*this);
-    if (state_.max_steps > 0 && state_.step >= state_.max_steps) break;
+    if (!steps_left()) break;
   }
   for (auto& h : hooks_) h->AfterTrain(*this);
 }
