@@ -89,6 +89,38 @@ class Serve : public ::testing::Test {
 };
 TempDir* Serve::dir_ = nullptr;
 
+// train.ensemble's run folder is one model to every reader: served and predicted as the members'
+// mean, refused by export (one network) with the member to give instead.
+TEST_F(Serve, AnEnsembleFolderIsServedAsPredictReadsIt) {
+  const std::string ens = *dir_ / "ensemble";
+  const auto t = RunGraspvs("--threads 1 -q train --config " + std::string(GRASPVS_SOURCE_DIR) +
+                            "/configs/grasp_sample_cnn.yaml --set data.root=" + test::SampleDir() +
+                            " --set crop.out_size=64 --set crop.stride=200 --set train.max_steps=1 "
+                            "--set train.ensemble=2 --out " + ens + " --json");
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  Server server("--grasp-checkpoint " + ens + " --port 0 --workers 1");
+  ASSERT_GT(server.port(), 0);
+  httplib::Client cli("127.0.0.1", server.port());
+  cli.set_read_timeout(30, 0);
+  EXPECT_EQ(nlohmann::json::parse(cli.Get("/v1/models")->body)["grasp"]["members"], 2);
+  const std::string image = test::SampleDir() + "/pcd0100r.png";
+  auto res = cli.Post("/v1/grasp", Bytes(image), "image/png");
+  ASSERT_TRUE(res);
+  ASSERT_EQ(res->status, 200) << res->body;
+  const auto got = nlohmann::json::parse(res->body)["rect"];
+  const auto both = RunGraspvs("--threads 1 -q predict --checkpoint " + ens + " --image " + image + " --json");
+  const auto one = RunGraspvs("--threads 1 -q predict --checkpoint " + ens + "/member_0 --image " + image + " --json");
+  ASSERT_EQ(both.exit_code, 0) << both.err;
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  const auto w = nlohmann::json::parse(both.out)["rect"], w0 = nlohmann::json::parse(one.out)["rect"];
+  for (const char* k : {"x", "y", "w", "h", "theta_deg"}) EXPECT_NEAR(got[k].get<double>(), w[k].get<double>(), 1e-6) << k;
+  EXPECT_NE(w["x"].get<double>(), w0["x"].get<double>());  // the mean, not the first member
+  const auto e = RunGraspvs("-q export --checkpoint " + ens + " --format torchscript --out " + (*dir_ / "ens.pt"));
+  EXPECT_NE(e.exit_code, 0);
+  EXPECT_NE(e.err.find("member_0"), std::string::npos) << e.err;
+  EXPECT_FALSE(std::filesystem::exists(*dir_ / "ens.pt"));
+}
+
 TEST_F(Serve, AnswersAsPredictDoesAndRefusesBadRequests) {
   Server server("--grasp-checkpoint " + (*dir_ / "grasp") + " --vs-checkpoint " + (*dir_ / "vs") +
                 " --port 0 --workers 2 --max-body-bytes 2000000 --image-pixels 1000000");

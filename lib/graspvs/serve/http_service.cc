@@ -209,6 +209,7 @@ HttpService::HttpService(const std::string& grasp_checkpoint, const std::string&
     m.models["grasp"] = {{"checkpoint", g.checkpoint()}, {"parameters", g.parameters()},
                          {"input", std::to_string(g.crop().out_size) + "x" + std::to_string(g.crop().out_size)},
                          {"window_px", g.crop().window}, {"test_time_views", g.test_time().Views()},
+                         {"members", g.members()},
                          {"instances", o.workers}};
   }
   if (!m.vs.empty()) {
