@@ -156,6 +156,23 @@ TEST_F(Cv, RescoreOfSeveralRunsScoresEachFoldByTheirEnsemble) {
   EXPECT_THROW(RescoreCrossValidation({t / "a", t / "c"}, {}, t / "x"), OptionError);
 }
 
+// train.ensemble in a cv: each fold trains and is scored as an ensemble, and a fold killed in
+// its second member resumes to the same scores.
+TEST_F(Cv, EnsembleFoldsTrainScoreAndResume) {
+  test::TempDir t;
+  const nlohmann::json r = CrossValidate(Tiny().With({"train.ensemble=2"}), CvOptions{2, "ow", ""}, t / "cv");
+  EXPECT_EQ(r["images"], 85);
+  const nlohmann::json fold = Read(t / "cv/fold_1/score.json");
+  EXPECT_EQ(fold["members"], 2);
+  EXPECT_TRUE(fs::exists(t / "cv/fold_1/member_1/checkpoints/best.pt"));
+  fs::remove(t / "cv/fold_1/score.json");
+  fs::remove_all(t / "cv/fold_1/member_1");
+  fs::remove(t / "cv/cv.json");
+  const nlohmann::json again = ResumeCrossValidation(t / "cv");
+  EXPECT_EQ(again["correct"], r["correct"]);
+  EXPECT_EQ(Read(t / "cv/fold_1/score.json")["per_image"], fold["per_image"]);
+}
+
 TEST_F(Cv, BadInputFailsBeforeAnyTraining) {
   test::TempDir t;
   auto error_of = [&](const Config& cfg, const CvOptions& o) {

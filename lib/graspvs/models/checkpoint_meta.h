@@ -1,6 +1,7 @@
 // The metadata record of a checkpoint (its "meta" entry, a JSON text): written by the trainer,
 // read and checked on every load. Torch-free, so that its parser is fuzzed
-// (tests/fuzz/fuzz_checkpoint_meta.cc) and its errors tested without an archive.
+// (tests/fuzz/fuzz_checkpoint_meta.cc) and its errors tested without an archive. Also the index
+// of an ensemble's run folder, which readers check before they open any checkpoint.
 #pragma once
 
 #include <cstdint>

@@ -38,7 +38,7 @@ namespace {
 
 std::string FoldDir(const std::string& out, int k) { return out + "/fold_" + std::to_string(k); }
 
-// Scores fold k's images with the model in model_dir; `training` (train_seconds, steps, ...)
+// Scores fold k's images with the model in model_dirs (their ensemble when several); `training` (train_seconds, steps, ...)
 // goes into score.json as it is.
 nlohmann::json ScoreFold(const GraspTrainConfig& g, const CornellDataset& ds, const ImageCache& cache,
                          const Folds& folds, int k, const std::vector<std::string>& model_dirs,
