@@ -140,6 +140,11 @@ nlohmann::json Run(const Config& cfg, const CvOptions& o, const std::string& out
     folds = ReadFolds(o.folds_file, ds);
   else
     folds = MakeFolds(ds, SplitModeFromString(o.split), o.folds, g.seed);
+  // An ensemble's members must have tested the same images in each fold.
+  for (const std::string& from : models_from)
+    if (ReadFolds(from + "/folds.json", ds).images != folds.images)
+      throw OptionError(from + "/folds.json: not the folds of " + models_from[0] +
+                        " (an ensemble's cv folders must share their folds: train them with --folds-file)");
   // Every fold's split is checked before any training (a carve-out that leaves nothing to train).
   for (int k = 0; k < folds.size(); ++k) FoldSplits(ds, folds, k, g.split.val);
   if (!resume) {
@@ -258,13 +263,6 @@ nlohmann::json RescoreCrossValidation(const std::vector<std::string>& from, cons
   if (fs::exists(out) && !fs::is_empty(out))
     throw Error(out + " is not empty: choose another --out");
   const Config cfg = Config::Load(from[0] + "/config.yaml", overrides);
-  // An ensemble's members must have tested the same images in each fold.
-  const CornellDataset ds = LoadCornell(ReadGraspConfig(cfg).data_root);
-  const Folds first = ReadFolds(from[0] + "/folds.json", ds);
-  for (size_t i = 1; i < from.size(); ++i)
-    if (ReadFolds(from[i] + "/folds.json", ds).images != first.images)
-      throw OptionError(from[i] + "/folds.json: not the folds of " + from[0] +
-                        " (an ensemble's cv folders must share their folds: train them with --folds-file)");
   CvOptions o;
   o.folds_file = from[0] + "/folds.json";
   return Run(cfg, o, out, false, from);

@@ -142,6 +142,16 @@ class GraspTask : public TrainTask {
   GraspBatch current_;
 };
 
+// A new run's splits: data.split_file's (its mode must be data.split's), else made from the config.
+Splits NewRunSplits(const Config& cfg, const GraspTrainConfig& g, const CornellDataset& ds) {
+  if (g.split_file.empty()) return MakeSplits(ds, g.split);
+  Splits splits = ReadSplits(g.split_file, ds);
+  if (splits.mode != g.split.mode)
+    throw cfg.Invalid("data.split_file", "holds a " + ToString(splits.mode) + " split but data.split is " +
+                                             ToString(g.split.mode));
+  return splits;
+}
+
 // `g` is `cfg` read once by the caller (a bad config fails before anything is written).
 // With `dp`, a rank of a data-parallel world: rank 0 alone writes the run folder.
 nlohmann::json Run(const Config& cfg, const GraspTrainConfig& g, const std::string& run_dir, bool resume,
@@ -158,13 +168,8 @@ nlohmann::json Run(const Config& cfg, const GraspTrainConfig& g, const std::stri
   Splits splits;
   if (resume) {
     splits = ReadSplits(splits_path, ds);
-  } else if (!g.split_file.empty()) {
-    splits = ReadSplits(g.split_file, ds);
-    if (splits.mode != g.split.mode)
-      throw cfg.Invalid("data.split_file", "holds a " + ToString(splits.mode) +
-                                               " split but data.split is " + ToString(g.split.mode));
   } else {
-    splits = MakeSplits(ds, g.split);
+    splits = NewRunSplits(cfg, g, ds);
   }
   if (!resume && writer) {
     cfg.Write(run_dir + "/config.yaml");
@@ -243,11 +248,7 @@ nlohmann::json RunEnsemble(const Config& cfg, const GraspTrainConfig& g, const s
                         std::to_string(g.ensemble) + " cannot change on resume");
   } else {
     const CornellDataset ds = LoadCornell(g.data_root);
-    const Splits splits = g.split_file.empty() ? MakeSplits(ds, g.split) : ReadSplits(g.split_file, ds);
-    if (splits.mode != g.split.mode)
-      throw cfg.Invalid("data.split_file", "holds a " + ToString(splits.mode) + " split but data.split is " +
-                                               ToString(g.split.mode));
-    WriteSplits(splits, splits_path);
+    WriteSplits(NewRunSplits(cfg, g, ds), splits_path);
     cfg.Write(run_dir + "/config.yaml");
     nlohmann::json seeds = nlohmann::json::array();
     for (int k = 0; k < g.ensemble; ++k) seeds.push_back(g.seed + k);
