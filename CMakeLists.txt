@@ -35,8 +35,8 @@ find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)  # CRC-32 of checkpoint weights
 find_package(PkgConfig REQUIRED)
-# PNG decoding 2-3x faster than OpenCV's (data/png_decode.h): Debian's libdeflate-dev.
-pkg_check_modules(DEFLATE REQUIRED IMPORTED_TARGET libdeflate)
+# PNG decoding 2-3x faster than OpenCV's (data/png_decode.h): Debian's libisal-dev (igzip).
+pkg_check_modules(ISAL REQUIRED IMPORTED_TARGET libisal)
 if(NOT GRASPVS_FUZZ)
   find_package(Torch REQUIRED)
   # graspvs serve's HTTP server: Debian's libcpp-httplib-dev (a compiled library: its flags,

@@ -23,6 +23,7 @@ add_library(graspvs_core
   graspvs/data/augment.cc
   graspvs/data/image_io.cc
   graspvs/data/png_decode.cc
+  graspvs/data/resize_area.cc
   graspvs/data/vs_scene.cc
   graspvs/data/vs_dataset.cc
   graspvs/data/vs_make.cc
@@ -52,8 +53,10 @@ target_include_directories(graspvs_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}> $<INSTALL_INTERFACE:include>)
 target_link_libraries(graspvs_core
   PUBLIC ${OpenCV_LIBS} Eigen3::Eigen nlohmann_json::nlohmann_json yaml-cpp Threads::Threads
-  PRIVATE spdlog::spdlog PkgConfig::DEFLATE)
+  PRIVATE spdlog::spdlog PkgConfig::ISAL)
 target_compile_definitions(graspvs_core PUBLIC GRASPVS_VERSION="${PROJECT_VERSION}")
+# ResizeArea is bit-identical to OpenCV's only if each multiply and add is rounded on its own.
+set_source_files_properties(graspvs/data/resize_area.cc PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 target_compile_features(graspvs_core PUBLIC cxx_std_17)  # for what links it, installed too
 add_dependencies(graspvs_core check_layers)
 if(GRASPVS_SANITIZE)
@@ -156,7 +159,7 @@ set(_graspvs_dep_table
   "^DNNL::"                  "dnnl 2 CONFIG"
   "^onnx(_proto)?$"          "ONNX"
   "^PkgConfig::HTTPLIB$"     "PKGCONFIG HTTPLIB cpp-httplib"
-  "^PkgConfig::DEFLATE$"     "PKGCONFIG DEFLATE libdeflate"
+  "^PkgConfig::ISAL$"        "PKGCONFIG ISAL libisal"
   "^(graspvs_|/)"            "")  # ours, and libraries named by their path (LibTorch's libc10.so)
 set(GRASPVS_FIND_DEPENDENCIES "")
 set(_graspvs_found "")

@@ -18,7 +18,7 @@ packages=(
                                      # the same libdnnl.so.2 (2.6.3) that libtorch-dev loads
   libopencv-dev libeigen3-dev libyaml-cpp-dev libcli11-dev libspdlog-dev nlohmann-json3-dev
   zlib1g-dev                         # CRC-32 of checkpoint weights
-  libdeflate-dev                     # PNG decoding 2-3x faster than OpenCV's (serve's requests)
+  libisal-dev                        # ISA-L igzip: PNG decoding 2.7x faster than OpenCV's (serve's requests)
   libcpp-httplib-dev                 # graspvs serve (HTTP)
   libgloo-dev                        # data-parallel training: c10d's Gloo headers (train/data_parallel.cc)
   libgtest-dev libboost-dev          # tests: GoogleTest, Boost.Geometry as a polygon reference

@@ -32,6 +32,7 @@ add_executable(graspvs_core_tests
   data/augment_test.cc
   data/image_io_test.cc
   data/png_decode_test.cc
+  data/resize_area_test.cc
   data/grasp_batches_test.cc
   data/shard_test.cc
   train/data_parallel_test.cc

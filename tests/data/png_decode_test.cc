@@ -32,14 +32,16 @@ bool Same(const cv::Mat& a, const cv::Mat& b) {
 
 // A PNG written by hand, every row with filter `filter` (0-4), so that each filter type of the
 // spec is exercised (libpng's encoder picks its own). `pixels`: RGB, RGBA or grey, 8 bits.
-std::string HandPng(const cv::Mat& pixels, int filter, int interlace = 0) {
+// `last_filter`, when >= 0, is written as the last row's filter type instead (5 and up: invalid).
+// `bad_adler` spoils the zlib stream's Adler-32 (the chunks' CRCs still match).
+std::string HandPng(const cv::Mat& pixels, int filter, int interlace = 0, int last_filter = -1, bool bad_adler = false) {
   const int ch = pixels.channels(), colour = ch == 1 ? 0 : ch == 3 ? 2 : 6;
   const size_t n = size_t(pixels.cols) * ch;
   std::vector<unsigned char> raw;
   std::vector<unsigned char> prior(n, 0);
   for (int y = 0; y < pixels.rows; ++y) {
     const unsigned char* row = pixels.ptr<unsigned char>(y);
-    raw.push_back(uint8_t(filter));
+    raw.push_back(uint8_t(y + 1 == pixels.rows && last_filter >= 0 ? last_filter : filter));
     for (size_t i = 0; i < n; ++i) {
       const int a = i >= size_t(ch) ? row[i - ch] : 0, b = prior[i], c = i >= size_t(ch) ? prior[i - ch] : 0;
       int predict = 0;
@@ -58,6 +60,7 @@ std::string HandPng(const cv::Mat& pixels, int filter, int interlace = 0) {
   std::vector<unsigned char> z(zsize);
   EXPECT_EQ(compress2(z.data(), &zsize, raw.data(), raw.size(), 6), Z_OK);
   z.resize(zsize);
+  if (bad_adler) z.back() ^= 0x01;
   std::string png = "\x89PNG\r\n\x1a\n";
   auto chunk = [&png](const std::string& type, const std::string& data) {
     const uint32_t len = uint32_t(data.size());
@@ -96,6 +99,41 @@ TEST(PngDecode, EveryFilterTypeAndColourTypeAsOpenCvDecodesIt) {
       EXPECT_TRUE(Same(fast, expected));
     }
   }
+}
+
+TEST(PngDecode, ARegionIsDecodedExactlyAndTheRestIsBlack) {
+  for (int ch : {1, 3, 4}) {
+    const cv::Mat pixels = Random(41, 29, CV_8UC(ch), 5u + ch);
+    cv::Mat expected;
+    cv::cvtColor(pixels, expected, ch == 1 ? cv::COLOR_GRAY2BGR : ch == 3 ? cv::COLOR_RGB2BGR : cv::COLOR_RGBA2BGR);
+    for (int filter = 0; filter <= 4; ++filter) {
+      SCOPED_TRACE("channels " + std::to_string(ch) + ", filter " + std::to_string(filter));
+      const std::string png = HandPng(pixels, filter);
+      // Inside, at an edge, the whole image, and a rectangle reaching past it (clipped).
+      for (const cv::Rect r : {cv::Rect(7, 5, 20, 13), cv::Rect(0, 0, 9, 29), cv::Rect(0, 0, 41, 29), cv::Rect(30, 20, 40, 40)}) {
+        cv::Size seen;
+        cv::Mat fast;
+        ASSERT_TRUE(DecodePngFast(png, &fast, [&](int w, int h) { seen = {w, h}; return r; }));
+        EXPECT_EQ(seen, cv::Size(41, 29));
+        ASSERT_EQ(fast.size(), expected.size());
+        ASSERT_EQ(fast.type(), CV_8UC3);
+        const cv::Rect in = r & cv::Rect(0, 0, 41, 29);
+        EXPECT_TRUE(Same(fast(in), expected(in))) << r;
+        cv::Mat outside = fast.clone();
+        outside(in).setTo(cv::Scalar::all(0));
+        EXPECT_EQ(cv::countNonZero(outside.reshape(1)), 0) << r;
+      }
+    }
+  }
+  // Rows below the region are still checked: a bad filter type in the last row is refused, as
+  // OpenCV refuses it, and a region that misses the image is not taken.
+  const cv::Mat rgb = Random(16, 12, CV_8UC3, 13u);
+  const std::string bad_tail = HandPng(rgb, 1, 0, /*last_filter=*/5);
+  cv::Mat out;
+  EXPECT_FALSE(DecodePngFast(bad_tail, &out, [](int, int) { return cv::Rect(0, 0, 8, 4); }));
+  EXPECT_THROW(DecodeImage(bad_tail, "tail.png", [](int, int) { return cv::Rect(0, 0, 8, 4); }), DataError);
+  EXPECT_FALSE(DecodePngFast(HandPng(rgb, 1), &out, [](int, int) { return cv::Rect(20, 20, 4, 4); }));
+  EXPECT_TRUE(out.empty());
 }
 
 TEST(PngDecode, OpenCvsOwnPngsAtEveryCompressionLevel) {
@@ -144,6 +182,11 @@ TEST(PngDecode, LeavesWhatItDoesNotTakeToOpenCv) {
   png[idat + 10] = char(png[idat + 10] ^ 0x40);
   EXPECT_FALSE(DecodePngFast(png, &out));
   EXPECT_THROW(DecodeImage(png, "damaged.png"), DataError);
+  // The zlib stream's checksum wrong, every chunk's CRC right: not taken; OpenCV refuses it.
+  const std::string bad_adler = HandPng(rgb, 2, 0, -1, /*bad_adler=*/true);
+  EXPECT_FALSE(DecodePngFast(bad_adler, &out));
+  EXPECT_TRUE(DecodePngFast(HandPng(rgb, 2), &out));
+  out.release();
   // Cut short anywhere: never taken, never a crash.
   const std::string good = HandPng(rgb, 2);
   for (size_t cut = 0; cut < good.size(); cut += 7) EXPECT_FALSE(DecodePngFast(good.substr(0, cut), &out)) << cut;

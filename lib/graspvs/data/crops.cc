@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <opencv2/imgproc.hpp>
 
 #include "graspvs/common/error.h"
+#include "graspvs/data/resize_area.h"
 #include "graspvs/common/rng.h"
 
 namespace graspvs {
@@ -88,8 +88,7 @@ cv::Mat MakeCrop(const cv::Mat& image, const CropInstance& in, const CropOptions
   if (in.ox < 0 || in.oy < 0 || in.ox + o.window > image.cols || in.oy + o.window > image.rows)
     throw Error("crop window outside the image");
   cv::Mat out;
-  cv::resize(image(cv::Rect(in.ox, in.oy, o.window, o.window)), out,
-             cv::Size(o.out_size, o.out_size), 0, 0, cv::INTER_AREA);
+  ResizeArea(image(cv::Rect(in.ox, in.oy, o.window, o.window)), out, cv::Size(o.out_size, o.out_size));
   return out;
 }
 

@@ -86,7 +86,7 @@ std::string ReadImageBytes(const std::string& path) {
 
 cv::Mat ReadImage(const std::string& path) { return DecodeImage(ReadImageBytes(path), path); }
 
-cv::Mat DecodeImage(const std::string& bytes, const std::string& path) {
+cv::Mat DecodeImage(const std::string& bytes, const std::string& path, const DecodeRegion& region) {
   if (bytes.empty()) throw DataError(path + ": empty, not an image");
   if (bytes.size() > static_cast<size_t>(std::numeric_limits<int>::max()))
     throw DataError(path + ": over 2 GB, not an image graspvs decodes");
@@ -95,7 +95,7 @@ cv::Mat DecodeImage(const std::string& bytes, const std::string& path) {
     throw DataError(path + ": " + std::to_string(w) + " x " + std::to_string(h) + " pixels is over the limit of " +
                     std::to_string(MaxImagePixels()) + " (graspvs --max-image-pixels N)");
   cv::Mat img;
-  if (DecodePngFast(bytes, &img)) return img;  // the header's size was checked above
+  if (DecodePngFast(bytes, &img, region)) return img;  // the header's size was checked above
   if (!IsReadableFormat(bytes))
     throw DataError(path + ": not an image OpenCV can decode (graspvs reads PNG, JPEG, BMP, TIFF, PNM and WebP)");
   try {

@@ -7,6 +7,8 @@
 #include <opencv2/core.hpp>
 #include <string>
 
+#include "graspvs/data/png_decode.h"
+
 namespace graspvs {
 
 // The largest image (width x height) graspvs decodes: 50 Mpx by default (a 8-bit BGR image of
@@ -22,7 +24,8 @@ bool ImageHeaderSize(const std::string& bytes, int* width, int* height);
 std::string ReadImageBytes(const std::string& path);
 // An 8-bit BGR image; DataError naming `path` when it is missing, not an image, or over the limit.
 cv::Mat ReadImage(const std::string& path);
-// The same for encoded bytes in memory (an HTTP body); `path` names them in errors.
-cv::Mat DecodeImage(const std::string& bytes, const std::string& path);
+// The same for encoded bytes in memory (an HTTP body); `path` names them in errors. With
+// `region`, pixels outside it may be black (png_decode.h: PNGs decode only what is read).
+cv::Mat DecodeImage(const std::string& bytes, const std::string& path, const DecodeRegion& region = {});
 
 }  // namespace graspvs

@@ -16,6 +16,7 @@
 #include "graspvs/data/image_io.h"
 #include "graspvs/serve/grasp_predictor.h"
 #include "graspvs/serve/vs_predictor.h"
+#include "graspvs/serve/window.h"
 
 namespace graspvs {
 
@@ -132,13 +133,13 @@ struct HttpService::Impl {
 
   // The image of a request part: 413 past the pixel limit (from the header, before decoding),
   // 400 when it is not an image.
-  cv::Mat Image(const std::string& bytes, const std::string& what) const {
+  cv::Mat Image(const std::string& bytes, const std::string& what, const DecodeRegion& region = {}) const {
     int w = 0, h = 0;
     if (ImageHeaderSize(bytes, &w, &h) && static_cast<int64_t>(w) * h > o.max_image_pixels)
       throw HttpError{413, "too_large", what + ": " + std::to_string(w) + " x " + std::to_string(h) +
                                             " pixels is over the limit of " + std::to_string(o.max_image_pixels)};
     try {
-      cv::Mat img = DecodeImage(bytes, what);
+      cv::Mat img = DecodeImage(bytes, what, region);
       if (static_cast<int64_t>(img.cols) * img.rows > o.max_image_pixels)
         throw HttpError{413, "too_large", what + ": over the limit of " + std::to_string(o.max_image_pixels) + " pixels"};
       return img;
@@ -227,7 +228,12 @@ HttpService::HttpService(const std::string& grasp_checkpoint, const std::string&
   s.set_write_timeout(std::chrono::duration<double>(o.timeout_s));
   s.Post("/v1/grasp", [&m](const httplib::Request& req, httplib::Response& res) {
     m.Serve("/v1/grasp", &m.grasp, req, res, [&](auto take) {
-      const cv::Mat img = m.Image(req.is_multipart_form_data() ? m.Part(req, "image") : req.body, "the image");
+      // Only the window Predict reads is decoded (png_decode.h): a third less work for a 640x480 PNG.
+      const cv::Mat img = m.Image(req.is_multipart_form_data() ? m.Part(req, "image") : req.body, "the image",
+                                  [&crop = m.grasp.front().crop()](int w, int h) {
+                                    const InputWindow win = CentredWindow(w, h, crop);
+                                    return cv::Rect(win.ox, win.oy, win.side, win.side);
+                                  });
       return nlohmann::json{{"rect", GraspRectJson(take()->Predict(img))}};
     });
   });

@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <opencv2/imgproc.hpp>
 
 #include "graspvs/common/error.h"
+#include "graspvs/data/resize_area.h"
 
 namespace graspvs {
 
@@ -22,8 +22,7 @@ InputWindow CentredWindow(int width, int height, const CropOptions& crop) {
 cv::Mat CutWindow(const cv::Mat& image, const InputWindow& w, const CropOptions& crop) {
   if (image.empty() || image.type() != CV_8UC3) throw Error("expected an 8-bit colour image");
   cv::Mat out;
-  cv::resize(image(cv::Rect(w.ox, w.oy, w.side, w.side)), out,
-             cv::Size(crop.out_size, crop.out_size), 0, 0, cv::INTER_AREA);
+  ResizeArea(image(cv::Rect(w.ox, w.oy, w.side, w.side)), out, cv::Size(crop.out_size, crop.out_size));
   return out;
 }
 
