@@ -1,7 +1,9 @@
 // The fast PNG decoder against OpenCV's, differentially: every chunk's CRC is recomputed first (a
 // mutated byte would otherwise only ever test the CRC check), then whatever DecodePngFast takes
-// must decode to exactly what cv::imdecode gives; anything else is a finding.
+// must decode to exactly what cv::imdecode gives, and a region of it to the same pixels inside and
+// black outside; anything else is a finding.
 #include <opencv2/imgcodecs.hpp>
+#include <algorithm>
 #include <cstdint>
 #include <cstdlib>
 #include <string>
@@ -28,8 +30,23 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   }
   int w = 0, h = 0;
   if (!graspvs::ImageHeaderSize(png, &w, &h) || int64_t(w) * h > (1 << 16)) return 0;  // as DecodeImage bounds it
+  // A region (from the image's size, as a grasp request's window is): taken exactly when the whole
+  // image is, equal to the whole decode inside, black outside.
+  cv::Rect asked;
+  cv::Mat part;
+  const bool part_taken = graspvs::DecodePngFast(png, &part, [&](int iw, int ih) {
+    asked = cv::Rect(iw / 4, ih / 5, std::max(1, iw / 2), std::max(1, ih / 2));
+    return asked;
+  });
   cv::Mat fast;
-  if (!graspvs::DecodePngFast(png, &fast)) return 0;
+  if (!graspvs::DecodePngFast(png, &fast)) {
+    if (part_taken) std::abort();  // the region decode took what the whole decode declines
+    return 0;
+  }
+  if (!part_taken || part.size() != fast.size() || cv::norm(part(asked), fast(asked), cv::NORM_INF) != 0)
+    std::abort();
+  part(asked).setTo(cv::Scalar::all(0));
+  if (cv::countNonZero(part.reshape(1)) != 0) std::abort();
   const cv::Mat opencv = cv::imdecode(cv::Mat(1, int(png.size()), CV_8U, png.data()), cv::IMREAD_COLOR);
   if (opencv.empty() || opencv.size() != fast.size() || opencv.type() != fast.type() ||
       cv::norm(opencv, fast, cv::NORM_INF) != 0)
