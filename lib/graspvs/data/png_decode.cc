@@ -22,7 +22,9 @@ uint32_t Big32(const unsigned char* p) {
 // 1.98 ms for a 640x480 Cornell photo; libdeflate was 0.55x zlib's).
 bool InflateZlib(const std::string& in, unsigned char* out, size_t size) {
   if (in.size() > UINT32_MAX || size > UINT32_MAX) return false;  // igzip's counters are 32-bit
-  thread_local inflate_state state;  // 70 KB of tables: not on the stack, and reused
+  // 85 KB of tables: not on the stack, made once per thread that decodes
+  thread_local const std::unique_ptr<inflate_state> held(new inflate_state);
+  inflate_state& state = *held;
   isal_inflate_init(&state);
   state.crc_flag = ISAL_ZLIB;
   state.next_in = reinterpret_cast<uint8_t*>(const_cast<char*>(in.data()));

@@ -228,7 +228,7 @@ HttpService::HttpService(const std::string& grasp_checkpoint, const std::string&
   s.set_write_timeout(std::chrono::duration<double>(o.timeout_s));
   s.Post("/v1/grasp", [&m](const httplib::Request& req, httplib::Response& res) {
     m.Serve("/v1/grasp", &m.grasp, req, res, [&](auto take) {
-      // Only the window Predict reads is decoded (png_decode.h): a third less work for a 640x480 PNG.
+      // Only the window Predict reads is unfiltered and colour-converted (png_decode.h).
       const cv::Mat img = m.Image(req.is_multipart_form_data() ? m.Part(req, "image") : req.body, "the image",
                                   [&crop = m.grasp.front().crop()](int w, int h) {
                                     const InputWindow win = CentredWindow(w, h, crop);
