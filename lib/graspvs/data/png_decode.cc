@@ -21,7 +21,11 @@ uint32_t Big32(const unsigned char* p) {
 // its Adler-32 matches. ISA-L's igzip inflates these PNGs in 0.63x libdeflate's time (1.24 against
 // 1.98 ms for a 640x480 Cornell photo; libdeflate was 0.55x zlib's).
 bool InflateZlib(const std::string& in, unsigned char* out, size_t size) {
-  if (in.size() > UINT32_MAX || size > UINT32_MAX) return false;  // igzip's counters are 32-bit
+  if (in.size() > UINT32_MAX || size > UINT32_MAX || in.size() < 2) return false;  // igzip's counters are 32-bit
+  // zlib's own header checks, which igzip does not make: deflate, a window of at most 32 KB, the
+  // check bits, no preset dictionary (found by fuzz_png: igzip inflated what libpng refuses).
+  const unsigned cmf = static_cast<unsigned char>(in[0]), flg = static_cast<unsigned char>(in[1]);
+  if ((cmf & 0x0F) != 8 || (cmf >> 4) > 7 || (cmf * 256 + flg) % 31 != 0 || (flg & 0x20) != 0) return false;
   // 85 KB of tables: not on the stack, made once per thread that decodes
   thread_local const std::unique_ptr<inflate_state> held(new inflate_state);
   inflate_state& state = *held;
