@@ -142,6 +142,57 @@ TEST(VsMake, VariedCopiesKeepTheObjectInView) {
   EXPECT_EQ(turns.size(), 6u);
 }
 
+// scenes.vary_shift moves the photo on the table, so the object sits off the reference view's
+// centre (Table 8's desired view has it near the edge), and vary_reference_visible lets it be
+// partly out of view; the scene on disk still renders as its views were rendered.
+TEST(VsMake, ShiftedPhotosPutTheObjectOffCentre) {
+  test::TempDir tmp;
+  const std::vector<std::string> vary = {"scenes.copies=6", "scenes.vary_height_min=0.35",
+                                         "scenes.vary_height_max=0.6", "poses.high=12", "poses.mid=12",
+                                         "poses.low=12"};
+  std::vector<std::string> shifted = vary;
+  shifted.insert(shifted.end(), {"scenes.vary_shift=0.15", "scenes.vary_reference_visible=0.7"});
+  MakeVsDataset(ReadVsMakeOptions(SmallMakeConfig(tmp).With(vary)), tmp / "plain");
+  MakeVsDataset(ReadVsMakeOptions(SmallMakeConfig(tmp).With(shifted)), tmp / "shifted");
+  const VsDataset plain = LoadVsDataset(tmp / "plain"), ds = LoadVsDataset(tmp / "shifted");
+  ASSERT_EQ(ds.scenes.size(), 12u);
+  // Where the object box's centre appears in the reference view.
+  auto box_centre_px = [](const VsScene& sc) {
+    const cv::Rect2d& b = sc.manifest.object_box;
+    Eigen::Vector2d px;
+    EXPECT_TRUE(Project(sc.manifest.camera, sc.manifest.reference,
+                        ManifestScene(sc).TableAt(b.x + b.width / 2, b.y + b.height / 2), &px));
+    return px;
+  };
+  double max_move_px = 0;
+  int compared = 0;
+  for (size_t s = 0; s < ds.scenes.size(); ++s) {
+    const VsScene& sc = ds.scenes[s];
+    const VsSceneManifest& m = sc.manifest;
+    const PlanarScene scene = ManifestScene(sc);
+    EXPECT_GE(VisibleObjectFraction(scene, m.camera, m.reference), 0.7) << sc.name;
+    if (m.kind == SceneKind::kSingle) {  // (the glossy print's moving highlight can exceed the bound)
+      const int last = static_cast<int>(sc.views.size()) - 1;
+      cv::Mat diff;
+      cv::absdiff(cv::imread(sc.ImagePath(last)), RenderGeometry(scene, m.camera, sc.views[last].pose), diff);
+      EXPECT_LT(cv::countNonZero(cv::Mat(diff > 90).reshape(1)), 0.02 * 640 * 360 * 3) << sc.name;
+    }
+    // The added margin is bare table: the photo keeps its scale (scenes.width_m 1 m over its
+    // own columns: 640 for the Cornell photo, 400 for the print).
+    const int photo_cols = m.kind == SceneKind::kSingle ? 640 : 400;
+    EXPECT_NEAR(m.width_m / cv::imread(sc.dir + "/texture.png").cols, 1.0 / photo_cols, 1e-9) << sc.name;
+    // The shift is drawn last, so a scene drawn once in both datasets has the same reference:
+    // its object moved by at most the shift (15 cm per axis) seen from the reference's height.
+    if (plain.scenes[s].manifest.reference != m.reference) continue;
+    ++compared;
+    const double move_px = (box_centre_px(sc) - box_centre_px(plain.scenes[s])).norm();
+    EXPECT_LE(move_px, std::sqrt(2.0) * 0.15 * m.camera.fx / (m.reference[2] - 0.01)) << sc.name;
+    max_move_px = std::max(max_move_px, move_px);
+  }
+  EXPECT_GE(compared, 6);
+  EXPECT_GT(max_move_px, 60);
+}
+
 TEST(VsMake, CountsSpreadOverScenes) {
   VsMakeOptions o;
   o.scenes.resize(3);
@@ -172,6 +223,8 @@ TEST(VsMake, ValidateNamesTheKey) {
       {[](VsMakeOptions& m) { m.vary.width_min = 2, m.vary.width_max = 1; }, "scenes.vary_width_max"},
       {[](VsMakeOptions& m) { m.vary.crop = 0; }, "scenes.vary_crop"},
       {[](VsMakeOptions& m) { m.vary.turn_deg = 200; }, "scenes.vary_turn_deg"},
+      {[](VsMakeOptions& m) { m.vary.shift_m = -0.1; }, "scenes.vary_shift"},
+      {[](VsMakeOptions& m) { m.vary.reference_visible = 0; }, "scenes.vary_reference_visible"},
   };
   o.poses.count = {2, 2, 2};
   for (const auto& [spoil, key] : bad) {

@@ -114,6 +114,8 @@ scenes:
   vary_mirror: 0            # probability of a left-right mirror
   vary_colour_sd: 0         # per-channel gain N(1, sd)
   vary_extra_object: 0      # probability of pasting another single photo's object beside
+  vary_shift: 0             # photo moved on the table by U(-s, s) m along each axis (object off-centre)
+  vary_reference_visible: 1 # a varied reference view must show this fraction of the object box
 camera:                     # pinhole intrinsics of the rendered views (px)
   width: 640
   height: 360

@@ -82,6 +82,8 @@ VsMakeOptions ReadVsMakeOptions(const Config& c) {
   v.mirror = c.Get<double>("scenes.vary_mirror");
   v.colour_sd = c.Get<double>("scenes.vary_colour_sd");
   v.extra_object = c.Get<double>("scenes.vary_extra_object");
+  v.shift_m = c.Get<double>("scenes.vary_shift");
+  v.reference_visible = c.Get<double>("scenes.vary_reference_visible");
   c.Check(m.Validate());
   return m;
 }

@@ -127,9 +127,9 @@ nlohmann::json MakeVsDataset(const VsMakeOptions& o, const std::string& out_dir,
     for (int tries = 0;; ++tries) {
       if (tries == 100)
         throw OptionError(o.scenes[photo].path + ": 100 varied scenes in a row do not show the object from their "
-                          "reference pose; narrow scenes.vary_height, vary_width or vary_tilt_deg");
+                          "reference pose; narrow scenes.vary_height, vary_width, vary_tilt_deg or vary_shift");
       VariedScene v = VaryScene(photos[photo], o.poses.reference, o.table.width_m, o.vary, others, rng);
-      if (VisibleObjectFraction(v.scene, o.camera, v.reference) < std::max(o.min_visible, 0.999)) continue;
+      if (VisibleObjectFraction(v.scene, o.camera, v.reference) < std::min(o.vary.reference_visible, 0.999)) continue;
       scenes.push_back(std::move(v));
       break;
     }

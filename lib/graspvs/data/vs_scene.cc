@@ -124,7 +124,7 @@ PlanarScene PlaceTexture(const cv::Mat& texture, const cv::Rect2d& object_box, S
 
 bool SceneVariation::Varies() const {
   return height_max > 0 || width_max > 0 || turn_deg != 0 || tilt_sd_deg != 0 || crop < 1 || mirror > 0 ||
-         colour_sd > 0 || extra_object > 0;
+         colour_sd > 0 || extra_object > 0 || shift_m > 0;
 }
 
 std::string SceneVariation::Validate() const {
@@ -141,6 +141,8 @@ std::string SceneVariation::Validate() const {
   if (!(mirror >= 0 && mirror <= 1)) return "scenes.vary_mirror must be in [0, 1]";
   if (!(colour_sd >= 0 && colour_sd <= 0.5)) return "scenes.vary_colour_sd must be in [0, 0.5]";
   if (!(extra_object >= 0 && extra_object <= 1)) return "scenes.vary_extra_object must be in [0, 1]";
+  if (!(shift_m >= 0 && shift_m <= 10)) return "scenes.vary_shift must be in [0, 10] m";
+  if (!(reference_visible > 0 && reference_visible <= 1)) return "scenes.vary_reference_visible must be in (0, 1]";
   return "";
 }
 
@@ -205,9 +207,23 @@ VariedScene VaryScene(const PlanarScene& base, const Pose6& reference, double wi
     out.reference[3] += v.tilt_sd_deg * rng.Normal();
     out.reference[4] += v.tilt_sd_deg * rng.Normal();
   }
-  const double width = v.width_max > 0 ? UniformIn(rng, v.width_min, v.width_max) : width_m;
+  double width = v.width_max > 0 ? UniformIn(rng, v.width_min, v.width_max) : width_m;
   const double turn = v.turn_deg > 0 ? UniformIn(rng, -v.turn_deg, v.turn_deg) : 0;
   out.turn_deg = turn;
+  if (v.shift_m > 0) {
+    // The photo is centred under the reference camera; moving it by (du, dv) px is the same as
+    // padding 2|du| (2|dv|) px of bare table on the side it moves away from, at the same scale.
+    const double px_per_m = texture.cols / width;
+    const int du = static_cast<int>(std::lround(UniformIn(rng, -v.shift_m, v.shift_m) * px_per_m));
+    const int dv = static_cast<int>(std::lround(UniformIn(rng, -v.shift_m, v.shift_m) * px_per_m));
+    const int left = du > 0 ? 2 * du : 0, right = du < 0 ? -2 * du : 0;
+    const int top = dv > 0 ? 2 * dv : 0, bottom = dv < 0 ? -2 * dv : 0;
+    width *= static_cast<double>(texture.cols + left + right) / texture.cols;
+    cv::copyMakeBorder(texture, texture, top, bottom, left, right, cv::BORDER_CONSTANT,
+                       cv::Scalar::all(base.background));
+    box.x += left;
+    box.y += top;
+  }
   out.scene = PlaceTexture(texture, box, base.kind, width, out.reference, base.background, turn);
   out.scene.texture_path = base.texture_path;
   return out;

@@ -71,8 +71,9 @@ PlanarScene PlaceTexture(const cv::Mat& texture, const cv::Rect2d& object_box, S
 
 // How the VS dataset makes several scenes of one photo (scenes.copies, scenes.vary_*), so that
 // a model sees the desired views the experiments use: other heights, tilts, texture scales and
-// turns, and photos cropped, mirrored, colour-cast and with another object beside the target.
-// The defaults vary nothing.
+// turns, and photos cropped, mirrored, colour-cast and with another object beside the target,
+// off the centre of the reference view or partly out of it (Table 8's desired view: the object
+// near the image's edge). The defaults vary nothing.
 struct SceneVariation {
   int copies = 1;                        // scenes per photo
   double height_min = 0, height_max = 0;  // reference camera height U(min, max), m (0, 0: poses.reference's)
@@ -83,6 +84,8 @@ struct SceneVariation {
   double mirror = 0;                     // probability of a left-right mirror
   double colour_sd = 0;                  // per-channel gain N(1, sd), clipped to [0.7, 1.3]
   double extra_object = 0;               // probability of pasting another photo's object beside
+  double shift_m = 0;                    // photo moved on the table by U(-s, s) along each of its axes, m
+  double reference_visible = 1;          // a reference view must show this much of the object box
   bool Varies() const;
   std::string Validate() const;          // "" or "scenes.<key> ..."
 };
