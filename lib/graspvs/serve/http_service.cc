@@ -231,8 +231,7 @@ HttpService::HttpService(const std::string& grasp_checkpoint, const std::string&
       // Only the window Predict reads is unfiltered and colour-converted (png_decode.h).
       const cv::Mat img = m.Image(req.is_multipart_form_data() ? m.Part(req, "image") : req.body, "the image",
                                   [&crop = m.grasp.front().crop()](int w, int h) {
-                                    const InputWindow win = CentredWindow(w, h, crop);
-                                    return cv::Rect(win.ox, win.oy, win.side, win.side);
+                                    return CentredWindow(w, h, crop).Rect();
                                   });
       return nlohmann::json{{"rect", GraspRectJson(take()->Predict(img))}};
     });

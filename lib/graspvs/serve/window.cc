@@ -22,7 +22,7 @@ InputWindow CentredWindow(int width, int height, const CropOptions& crop) {
 cv::Mat CutWindow(const cv::Mat& image, const InputWindow& w, const CropOptions& crop) {
   if (image.empty() || image.type() != CV_8UC3) throw Error("expected an 8-bit colour image");
   cv::Mat out;
-  ResizeArea(image(cv::Rect(w.ox, w.oy, w.side, w.side)), out, cv::Size(crop.out_size, crop.out_size));
+  ResizeArea(image(w.Rect()), out, cv::Size(crop.out_size, crop.out_size));
   return out;
 }
 

@@ -18,6 +18,7 @@ inline constexpr int kCornellShortSide = 480;
 
 struct InputWindow {
   int ox = 0, oy = 0, side = 0;
+  cv::Rect Rect() const { return {ox, oy, side, side}; }
 };
 
 InputWindow CentredWindow(int width, int height, const CropOptions& crop);
