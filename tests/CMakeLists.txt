@@ -11,6 +11,7 @@ set(GRASPVS_TEST_BINARY "" CACHE FILEPATH "graspvs binary for graspvs_core_tests
 add_executable(graspvs_core_tests
   test_util.cc
   common/files_test.cc
+  common/progress_test.cc
   geometry/rectangle_test.cc
   geometry/pose_test.cc
   geometry/camera_test.cc
@@ -43,7 +44,7 @@ add_executable(graspvs_core_tests
 )
 target_include_directories(graspvs_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(graspvs_core_tests PRIVATE graspvs_core GTest::gtest_main Boost::headers PkgConfig::HTTPLIB
-  ZLIB::ZLIB)  # data/png_decode_test.cc writes PNGs by hand
+  ZLIB::ZLIB spdlog::spdlog)  # zlib: data/png_decode_test.cc writes PNGs by hand; spdlog: the library's logger
 target_compile_definitions(graspvs_core_tests PRIVATE
   GRASPVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   GRASPVS_PYTHON="/usr/bin/python3"  # Debian's, with python3-torch: the Python twin's CLI test

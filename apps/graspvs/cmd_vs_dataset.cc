@@ -10,6 +10,7 @@
 #include "controller.h"
 #include "graspvs/data/vs_dataset.h"
 #include "graspvs/data/vs_make.h"
+#include "graspvs/common/progress.h"
 #include "graspvs/config/config.h"
 #include "graspvs/config/vs_config.h"
 #include "graspvs/sim/onpolicy.h"
@@ -107,15 +108,11 @@ void RegisterVsDataset(CLI::App& root) {
     const VsDataset base = LoadVsDataset(from.empty() ? cfg.Get<std::string>("data.root") : from);
     std::unique_ptr<VsPredictor> holder;
     const VsController controller = MakeController(sim, vs_checkpoint, &holder);
-    const bool tty = !json && isatty(2);
-    const auto t0 = std::chrono::steady_clock::now();
-    const nlohmann::json s = CollectOnPolicy(base, o, sim, controller, out, [&](int done, int total) {
-      if (!tty) return;
-      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      std::fprintf(stderr, "\r  episode %d/%d, ETA %.0f s  ", done, total, el / done * (total - done));
-      std::fflush(stderr);
-    });
-    if (tty) std::fprintf(stderr, "\n");
+    // Progress on stderr (stdout may hold the JSON): redrawn on a terminal, logged in a pipeline.
+    const nlohmann::json s = [&] {
+      Progress progress("on-policy episode", o.episodes, !json && isatty(2));
+      return CollectOnPolicy(base, o, sim, controller, out, [&](int done, int) { progress.Update(done); });
+    }();
     if (json) return PrintJson(s);
     std::printf("%d episodes (%d converged, %d lost the target; median final error %.1f mm, %.2f deg): %lld views, "
                 "%lld pairs in %.0f s -> %s\n",

@@ -9,6 +9,7 @@
 #include <fstream>
 
 #include "graspvs/common/error.h"
+#include "graspvs/common/progress.h"
 #include "graspvs/viz/overlay.h"
 #include "graspvs/viz/plot.h"
 #include "graspvs/train/checkpoint.h"
@@ -154,16 +155,6 @@ class LrScheduleHook : public Hook {
   std::string schedule_;
 };
 
-std::string Duration(double s) {
-  char b[32];
-  if (!std::isfinite(s) || s < 0) return "?";
-  const long t = std::lround(s);
-  if (t >= 3600)
-    std::snprintf(b, sizeof b, "%ldh%02ldm", t / 3600, t / 60 % 60);
-  else
-    std::snprintf(b, sizeof b, "%ldm%02lds", t / 60, t % 60);
-  return b;
-}
 
 class ProgressHook : public Hook {
  public:
@@ -186,7 +177,7 @@ class ProgressHook : public Hook {
     char line[256];
     std::snprintf(line, sizeof line, "epoch %d/%d step %ld/%ld loss %.4g  %.1f img/s  ETA %s",
                   s.epoch + 1, s.epochs, static_cast<long>(s.step), static_cast<long>(total_),
-                  loss_, rate_, Duration(eta).c_str());
+                  loss_, rate_, FormatDuration(eta).c_str());
     if (tty_) {
       const int width = 24;
       const int filled = static_cast<int>(width * s.step / std::max<int64_t>(total_, 1));
