@@ -4,13 +4,15 @@
 #  - 32 photos, none showing an object of the grasp benchmark's 14 targets nor Table 8's, each
 #    made into 6 scenes (scenes.copies) that vary what the experiments vary: the desired camera's
 #    height (0.35-0.62 m) and tilt, the photo's width on the table (0.4-1.2 m) and its turn, and
-#    the photo itself (crop, mirror, colour cast, another object pasted beside) and where it lies
-#    under the camera (the object off the view's centre, up to 30 % of it out of view, as in
-#    Table 8's desired view);
+#    the photo itself (crop, mirror, colour cast, another object pasted beside);
 #  - a Low pose set of a few mm (the paper's: 10 mm, 1 deg), so that pairs near zero
 #    displacement, where the loop spends its last iterations, are a third of the data;
 #  - the relative loss (train.loss): each pair's error weighs against its own label, so the
 #    network is as right in direction at 3 mm as at 80 mm (MSE lets the large pairs dominate).
+# A variant measured and not adopted (docs/sim.md, 2026-12-22): the object off the reference
+# view's centre (scenes.vary_shift 0.12, vary_reference_visible 0.7), farther on-policy starts and
+# bfloat16 training: 101 min instead of about 255, but 36 VS failures on the benchmark instead of 2
+# (`git show 966f4f8:configs/vs_servo.yaml`).
 #   build/graspvs vs-dataset make --config configs/vs_servo.yaml    # -> datasets/vs-servo
 #   build/graspvs train --config configs/vs_servo.yaml              # -> runs/vs_servo
 seed: 0
@@ -65,8 +67,6 @@ scenes:
   vary_mirror: 0.5
   vary_colour_sd: 0.06
   vary_extra_object: 0.3
-  vary_shift: 0.12
-  vary_reference_visible: 0.7
 poses:
   high: 2304                # 12 per scene and set: 420 pairs per scene, 80,640 in all
   mid: 2304
@@ -87,12 +87,9 @@ train:
   log_every: 20
   loss: relative
   loss_floor: 0.3
-  precision: auto           # bfloat16 on an AVX-512 BF16 CPU (the recipe's 2 hours), else float32
 eval:
   val_max_pairs: 1000
 # The on-policy rounds (scripts/vs_servo.sh) drive the loop as the experiment configs do.
-onpolicy:
-  start_sd: "0.08 0.08 0.05 3 3 3"  # a little farther than the default: the dynamic start is 150 mm out
 servo:
   antisymmetric: true
   lambda_linear: 2
