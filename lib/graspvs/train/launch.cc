@@ -132,11 +132,15 @@ void RunWorkers(int nproc, const std::vector<std::string>& args, double grace_se
           pids[r] = -1;
           --running;
           const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
-          if (!ok && failed_rank < 0) {
-            failed_rank = r;
-            failed_status = status;
+          if (ok) continue;
+          if (failed_rank < 0)
             deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                           std::chrono::duration<double>(grace_seconds));
+          // The rank to name is the cause: a rank killed by a signal, not one that exited because
+          // it lost the others (both can be reaped in the same watch interval, either order).
+          if (failed_rank < 0 || (WIFEXITED(failed_status) && WIFSIGNALED(status))) {
+            failed_rank = r;
+            failed_status = status;
           }
         }
       continue;
