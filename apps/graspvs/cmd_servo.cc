@@ -40,6 +40,7 @@ void RegisterServo(CLI::App& root) {
     const Config cfg = Config::Load(config, all);
     const SimConfig s = ReadSimConfig(cfg);
     PlanarScene table = MakePlanarScene(s.scene_path, s.scene_kind, s.table.width_m, s.desired, s.table.background);
+    table.relief_m = s.table.relief_m;
     if (const std::string why = ServoPosesError(table, s.camera, s.desired, s.start, s.servo); !why.empty())
       throw OptionError(s.scene_path + ": " + why);
 

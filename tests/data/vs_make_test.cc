@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <opencv2/imgproc.hpp>
 #include <set>
 #include <opencv2/imgcodecs.hpp>
@@ -193,6 +195,50 @@ TEST(VsMake, ShiftedPhotosPutTheObjectOffCentre) {
   EXPECT_GT(max_move_px, 60);
 }
 
+TEST(VsMake, ReliefScenesKeepTheirHeightAndRenderAsSaved) {
+  test::TempDir tmp;
+  MakeVsDataset(ReadVsMakeOptions(SmallMakeConfig(tmp).With(
+                    {"scenes.copies=4", "scenes.vary_relief_min=0.02", "scenes.vary_relief_max=0.1",
+                     "scenes.vary_height_min=0.4", "scenes.vary_height_max=0.6", "poses.high=8", "poses.mid=8",
+                     "poses.low=8"})),
+                tmp / "relief");
+  const VsDataset ds = LoadVsDataset(tmp / "relief");
+  ASSERT_EQ(ds.scenes.size(), 8u);
+  std::set<double> heights;
+  for (const VsScene& sc : ds.scenes) {
+    const VsSceneManifest& m = sc.manifest;
+    EXPECT_GE(m.relief_m, 0.02) << sc.name;
+    EXPECT_LE(m.relief_m, 0.1) << sc.name;
+    heights.insert(m.relief_m);
+    const PlanarScene scene = ManifestScene(sc);
+    EXPECT_EQ(scene.relief_m, m.relief_m);
+    EXPECT_GE(VisibleObjectFraction(scene, m.camera, m.reference), 0.999) << sc.name;
+    if (m.kind != SceneKind::kSingle) continue;  // (the glossy highlight moves with the camera)
+    for (int i : {0, static_cast<int>(sc.views.size()) - 1}) {  // the saved view is the relief's render
+      cv::Mat diff;
+      cv::absdiff(cv::imread(sc.ImagePath(i)), RenderGeometry(scene, m.camera, sc.views[i].pose), diff);
+      EXPECT_LT(cv::countNonZero(cv::Mat(diff > 90).reshape(1)), 0.02 * 640 * 360 * 3) << sc.name;
+    }
+  }
+  EXPECT_EQ(heights.size(), 8u);
+  // A fixed height for every scene, and the manifest refuses one out of range.
+  MakeVsDataset(ReadVsMakeOptions(SmallMakeConfig(tmp).With({"scenes.relief_m=0.05"})), tmp / "fixed");
+  for (const VsScene& sc : LoadVsDataset(tmp / "fixed").scenes) EXPECT_EQ(sc.manifest.relief_m, 0.05) << sc.name;
+  const std::string yaml = (LoadVsDataset(tmp / "fixed").scenes[0].dir) + "/scene.yaml";
+  std::stringstream text;
+  text << std::ifstream(yaml).rdbuf();
+  std::string edited = text.str();
+  ASSERT_NE(edited.find("relief_m: 0.05"), std::string::npos) << edited;
+  edited.replace(edited.find("relief_m: 0.05"), 14, "relief_m: 0.5");
+  std::ofstream(yaml) << edited;
+  try {
+    LoadVsDataset(tmp / "fixed");
+    ADD_FAILURE() << "a relief of 0.5 m was read";
+  } catch (const ParseError& e) {
+    EXPECT_NE(std::string(e.what()).find("scenes.relief_m"), std::string::npos) << e.what();
+  }
+}
+
 TEST(VsMake, CountsSpreadOverScenes) {
   VsMakeOptions o;
   o.scenes.resize(3);
@@ -225,6 +271,8 @@ TEST(VsMake, ValidateNamesTheKey) {
       {[](VsMakeOptions& m) { m.vary.turn_deg = 200; }, "scenes.vary_turn_deg"},
       {[](VsMakeOptions& m) { m.vary.shift_m = -0.1; }, "scenes.vary_shift"},
       {[](VsMakeOptions& m) { m.vary.reference_visible = 0; }, "scenes.vary_reference_visible"},
+      {[](VsMakeOptions& m) { m.table.relief_m = -0.01; }, "scenes.relief_m"},
+      {[](VsMakeOptions& m) { m.vary.relief_min = 0.1, m.vary.relief_max = 0.05; }, "scenes.vary_relief_max"},
   };
   o.poses.count = {2, 2, 2};
   for (const auto& [spoil, key] : bad) {

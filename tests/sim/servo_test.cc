@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <sstream>
+
 #include <cmath>
 #include <filesystem>
 
@@ -248,6 +251,53 @@ TEST(GraspBench, PerfectAndWrongDetectors) {
   EXPECT_EQ(r["successes"], 0);
   EXPECT_EQ(r["failures"]["grasp"], 3);
   EXPECT_EQ(r["failures"]["vs"], 0);
+}
+
+// The object standing 8 cm tall (scenes.relief_m): PBVS still ends at the desired pose, and the
+// grasp seen on the box's top is cast to the top's depth, so a labelled grasp as the desired
+// view shows it succeeds every time and matches as well as on the flat photo (cast to the
+// table's depth it would come out 18 % too large: a Jaccard near 0.7).
+TEST(GraspBench, ReliefCastsTheGraspToTheObjectsTop) {
+  test::TempDir t;
+  std::array<double, 2> jaccard{};
+  for (int relief = 0; relief < 2; ++relief) {
+    const Config c = Config::Load("", {"grasp_bench.root=" + test::SampleDir(), "grasp_bench.targets=1",
+                                       "grasp_bench.attempts=3", "servo.stop_l1=0.01",
+                                       relief ? "scenes.relief_m=0.08" : "scenes.relief_m=0"});
+    const SimConfig sim = ReadSimConfig(c);
+    ASSERT_EQ(sim.table.relief_m, relief ? 0.08 : 0);
+    const GraspBenchOptions o = ReadGraspBenchOptions(c);
+    const CornellImage im = LoadCornell(test::SampleDir()).images[0];
+    PlanarScene scene = MakePlanarScene(im.image_path, SceneKind::kSingle, o.width_m, sim.desired, sim.table.background);
+    scene.relief_m = sim.table.relief_m;
+    const GraspDetector as_seen = [&](const cv::Mat&) {
+      Corners px;
+      for (int i = 0; i < 4; ++i) {
+        Eigen::Vector2d q;
+        Project(sim.camera, sim.desired, scene.ObjectAt(im.positives[0][i].x, im.positives[0][i].y), &q);
+        px[i] = {q.x(), q.y()};
+      }
+      return px;
+    };
+    const std::string out = t / ("relief" + std::to_string(relief));
+    const nlohmann::json r = RunGraspBench(sim, o, PbvsController(), as_seen, out);
+    EXPECT_EQ(r["successes"], 3) << r.dump();
+    std::ifstream csv(out + "/attempts.csv");
+    std::string line;
+    std::getline(csv, line);
+    int rows = 0;
+    while (std::getline(csv, line)) {  // ...,best_jaccard,success,failure (empty)
+      std::vector<std::string> cells;
+      std::stringstream row(line);
+      for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
+      ASSERT_EQ(cells.size(), 14u) << line;
+      jaccard[relief] += std::stod(cells[12]) / 3;
+      ++rows;
+    }
+    EXPECT_EQ(rows, 3);
+  }
+  EXPECT_GT(jaccard[0], 0.85);
+  EXPECT_GT(jaccard[1], 0.85);  // (0.93 flat, 0.90 on the top: the fixed depth, nearer, errs more at the tilt)
 }
 
 // Poses a loop cannot start from are one error naming the key, before anything runs.

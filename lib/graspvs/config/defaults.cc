@@ -102,6 +102,7 @@ scenes:
     - glossy:/usr/share/doc/opencv-doc/examples/data/starry_night.jpg
   width_m: 1.0              # texture width on the table (height keeps the photo's aspect)
   background: 96            # grey level of the table outside the texture
+  relief_m: 0               # the object box stands on the table as a box this tall, m (0: flat photo)
   min_visible: 0.6          # a view must show this fraction of the object box (else dropped)
   copies: 1                 # scenes per photo, each varied by the vary_* keys (data/vs_scene.h)
   vary_height_min: 0        # reference camera height ~ U(min, max) m (both 0: poses.reference's)
@@ -116,6 +117,8 @@ scenes:
   vary_extra_object: 0      # probability of pasting another single photo's object beside
   vary_shift: 0             # photo moved on the table by U(-s, s) m along each axis (object off-centre)
   vary_reference_visible: 1 # a varied reference view must show this fraction of the object box
+  vary_relief_min: 0        # the object box's height ~ U(min, max) m (both 0: relief_m)
+  vary_relief_max: 0
 camera:                     # pinhole intrinsics of the rendered views (px)
   width: 640
   height: 360

@@ -45,6 +45,7 @@ TableOptions ReadTableOptions(const Config& c) {
   TableOptions t;
   t.width_m = c.Get<double>("scenes.width_m");
   t.background = c.Get<int>("scenes.background");
+  t.relief_m = c.Get<double>("scenes.relief_m");
   c.Check(t.Validate());
   return t;
 }
@@ -84,6 +85,8 @@ VsMakeOptions ReadVsMakeOptions(const Config& c) {
   v.extra_object = c.Get<double>("scenes.vary_extra_object");
   v.shift_m = c.Get<double>("scenes.vary_shift");
   v.reference_visible = c.Get<double>("scenes.vary_reference_visible");
+  v.relief_min = c.Get<double>("scenes.vary_relief_min");
+  v.relief_max = c.Get<double>("scenes.vary_relief_max");
   c.Check(m.Validate());
   return m;
 }

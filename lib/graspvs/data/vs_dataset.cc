@@ -144,6 +144,7 @@ void WriteSceneManifest(const std::string& path, const VsSceneManifest& m) {
   out << YAML::Key << "reference" << YAML::Value << YAML::Flow
       << std::vector<double>(m.reference.begin(), m.reference.end());
   if (m.turn_deg != 0) out << YAML::Key << "turn_deg" << YAML::Value << m.turn_deg;
+  if (m.relief_m != 0) out << YAML::Key << "relief_m" << YAML::Value << m.relief_m;
   out << YAML::Key << "sets" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "high" << YAML::Value << YAML::Flow << Range(m.high);
   out << YAML::Key << "mid" << YAML::Value << YAML::Flow << Range(m.mid);
@@ -207,7 +208,8 @@ VsSceneManifest ReadSceneManifest(const std::string& path) {
     if (!(m.turn_deg >= -180 && m.turn_deg <= 180))
       throw ParseError(path, root["turn_deg"].Mark().line + 1, "turn_deg must be in [-180, 180]");
   }
-  if (const std::string why = TableOptions{m.width_m, m.background}.Validate(); !why.empty())
+  if (root["relief_m"]) m.relief_m = Need<double>(root, path, "relief_m");
+  if (const std::string why = TableOptions{m.width_m, m.background, m.relief_m}.Validate(); !why.empty())
     throw ParseError(path, 0, why);
   if (const std::string why = PoseRangeError(m.reference); !why.empty()) throw ParseError(path, 0, "reference: " + why);
   if (!(std::isfinite(m.object_box.x) && std::isfinite(m.object_box.y) && m.object_box.width > 0 &&
@@ -224,6 +226,7 @@ PlanarScene ManifestScene(const VsScene& sc) {
   PlanarScene s = PlaceTexture(ReadImage(texture_path), m.object_box, m.kind, m.width_m, m.reference, m.background,
                                m.turn_deg);
   s.texture_path = texture_path;
+  s.relief_m = m.relief_m;
   return s;
 }
 

@@ -42,6 +42,7 @@ struct VsSceneManifest {
   CameraIntrinsics camera;
   Pose6 reference{};
   double turn_deg = 0;         // the photo turned on the table (PlaceTexture); optional, 0
+  double relief_m = 0;         // the object box's height as a box (PlanarScene); optional, 0
   ViewRange high, mid, low;    // empty ranges when absent
   uint64_t seed = 0;
 };

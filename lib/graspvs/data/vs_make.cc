@@ -104,6 +104,7 @@ nlohmann::json MakeVsDataset(const VsMakeOptions& o, const std::string& out_dir,
   std::vector<PlanarScene> photos;
   for (const VsSceneSpec& spec : o.scenes) {
     PlanarScene s = MakePlanarScene(spec.path, spec.kind, o.table.width_m, o.poses.reference, o.table.background);
+    s.relief_m = o.table.relief_m;
     if (!o.vary.Varies() && VisibleObjectFraction(s, o.camera, o.poses.reference) < o.min_visible)
       throw OptionError(spec.path + ": the reference pose does not show the object (scenes.min_visible " +
                         std::to_string(o.min_visible) + "); check poses.reference, camera.* and scenes.width_m");
@@ -163,6 +164,7 @@ nlohmann::json MakeVsDataset(const VsMakeOptions& o, const std::string& out_dir,
       m.camera = o.camera;
       m.reference = reference;
       m.turn_deg = scenes[s].turn_deg;
+      m.relief_m = scene.relief_m;
       m.seed = o.seed;
       ViewRange* ranges[3] = {&m.high, &m.mid, &m.low};
       int dropped = 0;
@@ -193,7 +195,7 @@ nlohmann::json MakeVsDataset(const VsMakeOptions& o, const std::string& out_dir,
       WriteSceneManifest((dir / "scene.yaml").string(), m);
       const int64_t pairs = PairCount(counts[0], counts[1], counts[2]);
       summary["scenes"].push_back({{"name", name}, {"texture", spec.path}, {"kind", ToString(scene.kind)},
-                                   {"width_m", scene.width_m}, {"reference", reference},
+                                   {"width_m", scene.width_m}, {"relief_m", scene.relief_m}, {"reference", reference},
                                    {"high", counts[0]}, {"mid", counts[1]}, {"low", counts[2]},
                                    {"dropped", dropped}, {"pairs", pairs}});
       views_total += static_cast<int64_t>(views.size());

@@ -20,6 +20,7 @@ namespace graspvs {
 std::string TableOptions::Validate() const {
   if (!(width_m > 0 && width_m < 100)) return "scenes.width_m must be in (0, 100) m";
   if (background < 0 || background > 255) return "scenes.background must be in [0, 255]";
+  if (!(relief_m >= 0 && relief_m <= 0.3)) return "scenes.relief_m must be in [0, 0.3] m";
   return "";
 }
 
@@ -86,6 +87,13 @@ Eigen::Vector3d PlanarScene::TableAt(double u, double v) const {
   return {p.x(), p.y(), 0.0};
 }
 
+Eigen::Vector3d PlanarScene::ObjectAt(double u, double v) const { return TableAt(u, v) + Eigen::Vector3d(0, 0, relief_m); }
+
+double ReliefSideShade(int side) {
+  static constexpr double kShade[4] = {0.78, 0.62, 0.5, 0.7};
+  return kShade[side & 3];
+}
+
 PlanarScene MakePlanarScene(const std::string& texture_path, SceneKind kind, double width_m,
                             const Pose6& reference, int background) {
   const cv::Mat texture = ReadImage(texture_path);
@@ -124,7 +132,7 @@ PlanarScene PlaceTexture(const cv::Mat& texture, const cv::Rect2d& object_box, S
 
 bool SceneVariation::Varies() const {
   return height_max > 0 || width_max > 0 || turn_deg != 0 || tilt_sd_deg != 0 || crop < 1 || mirror > 0 ||
-         colour_sd > 0 || extra_object > 0 || shift_m > 0;
+         colour_sd > 0 || extra_object > 0 || shift_m > 0 || relief_max > 0;
 }
 
 std::string SceneVariation::Validate() const {
@@ -143,6 +151,8 @@ std::string SceneVariation::Validate() const {
   if (!(extra_object >= 0 && extra_object <= 1)) return "scenes.vary_extra_object must be in [0, 1]";
   if (!(shift_m >= 0 && shift_m <= 10)) return "scenes.vary_shift must be in [0, 10] m";
   if (!(reference_visible > 0 && reference_visible <= 1)) return "scenes.vary_reference_visible must be in (0, 1]";
+  if (!(relief_min >= 0 && relief_max >= relief_min && relief_max <= 0.3))
+    return "scenes.vary_relief_max must be >= scenes.vary_relief_min >= 0 and <= 0.3 m (both 0: scenes.relief_m)";
   return "";
 }
 
@@ -226,28 +236,32 @@ VariedScene VaryScene(const PlanarScene& base, const Pose6& reference, double wi
   }
   out.scene = PlaceTexture(texture, box, base.kind, width, out.reference, base.background, turn);
   out.scene.texture_path = base.texture_path;
+  // Drawn last: the datasets made before relief keep their scenes.
+  out.scene.relief_m = v.relief_max > 0 ? UniformIn(rng, v.relief_min, v.relief_max) : base.relief_m;
   return out;
 }
 
-Eigen::Matrix3d TextureToImage(const PlanarScene& s, const CameraIntrinsics& k, const Pose6& pose) {
+Eigen::Matrix3d PlaneToImage(const CameraIntrinsics& k, const Pose6& pose, const Eigen::Vector3d& origin,
+                             const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   const Eigen::Isometry3d H = PoseToMatrix(pose);
-  const Eigen::Matrix3d Rt = H.linear().transpose();
-  Eigen::Matrix3d M;  // table (x, y, 1) -> camera coordinates: [r1 r2 -R^T C]
-  M.col(0) = Rt.col(0);
-  M.col(1) = Rt.col(1);
-  M.col(2) = -Rt * H.translation();
+  Eigen::Matrix3d M;  // source (s, t, 1) -> base point origin + s a + t b, less the camera centre
+  M.col(0) = a;
+  M.col(1) = b;
+  M.col(2) = origin - H.translation();
+  return k.K() * H.linear().transpose() * M;
+}
+
+Eigen::Matrix3d TextureToImage(const PlanarScene& s, const CameraIntrinsics& k, const Pose6& pose) {
   const double m = s.metres_per_px();
-  const Eigen::Vector3d o = s.TableAt(0, 0);
-  Eigen::Matrix3d B;  // texture (u, v, 1) -> table (x, y, 1)
-  B << m * s.u_axis.x(), m * s.v_axis.x(), o.x(), m * s.u_axis.y(), m * s.v_axis.y(), o.y(), 0, 0, 1;
-  return k.K() * M * B;
+  const Eigen::Vector3d a(m * s.u_axis.x(), m * s.u_axis.y(), 0), b(m * s.v_axis.x(), m * s.v_axis.y(), 0);
+  return PlaneToImage(k, pose, s.TableAt(0, 0), a, b);
 }
 
 double VisibleObjectFraction(const PlanarScene& s, const CameraIntrinsics& k, const Pose6& pose) {
   const cv::Rect2d& b = s.object_box;
   auto in_view = [&](double u, double v) {
     Eigen::Vector2d px;
-    return Project(k, pose, s.TableAt(u, v), &px) && px.x() >= 0 && px.y() >= 0 &&
+    return Project(k, pose, s.ObjectAt(u, v), &px) && px.x() >= 0 && px.y() >= 0 &&
            px.x() <= k.width - 1 && px.y() <= k.height - 1;
   };
   if (!in_view(b.x + b.width / 2, b.y + b.height / 2)) return 0;
@@ -257,16 +271,94 @@ double VisibleObjectFraction(const PlanarScene& s, const CameraIntrinsics& k, co
   return seen / 25.0;
 }
 
-cv::Mat RenderGeometry(const PlanarScene& s, const CameraIntrinsics& k, const Pose6& pose) {
-  const Eigen::Matrix3d H = TextureToImage(s, k, pose);
+namespace {
+
+cv::Mat ToCv(const Eigen::Matrix3d& H) {
   cv::Mat h(3, 3, CV_64F);
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) h.at<double>(r, c) = H(r, c);
+  return h;
+}
+
+// Draws the planar face `src` (source pixel (s, t) -> image by H) over `img` inside the image
+// polygon `corners`, warping only the polygon's bounding box. A face with a corner behind the
+// camera is not drawn (a camera looking down never has one).
+void DrawFace(const cv::Mat& src, const Eigen::Matrix3d& H, const std::array<Eigen::Vector3d, 4>& corners,
+              const CameraIntrinsics& k, const Pose6& pose, cv::Mat& img) {
+  constexpr int kShift = 4;  // fillConvexPoly's fractional bits: the polygon to 1/16 px
+  std::vector<cv::Point> poly;
+  double x0 = 1e30, y0 = 1e30, x1 = -1e30, y1 = -1e30;
+  for (const Eigen::Vector3d& c : corners) {
+    Eigen::Vector2d px;
+    if (!Project(k, pose, c, &px)) return;
+    x0 = std::min(x0, px.x()), y0 = std::min(y0, px.y()), x1 = std::max(x1, px.x()), y1 = std::max(y1, px.y());
+    poly.emplace_back(cvRound(px.x() * (1 << kShift)), cvRound(px.y() * (1 << kShift)));
+  }
+  const cv::Rect roi = cv::Rect(cv::Point(static_cast<int>(std::floor(std::max(x0, -1.0))),
+                                          static_cast<int>(std::floor(std::max(y0, -1.0)))),
+                                cv::Point(static_cast<int>(std::ceil(std::min(x1, k.width + 1.0))) + 1,
+                                          static_cast<int>(std::ceil(std::min(y1, k.height + 1.0))) + 1)) &
+                       cv::Rect(0, 0, img.cols, img.rows);
+  if (roi.empty()) return;
+  Eigen::Matrix3d shift = Eigen::Matrix3d::Identity();
+  shift(0, 2) = -roi.x, shift(1, 2) = -roi.y;
+  cv::Mat patch, mask = cv::Mat::zeros(roi.size(), CV_8U);
+  cv::warpPerspective(src, patch, ToCv(shift * H), roi.size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  for (cv::Point& p : poly) p -= cv::Point(roi.x << kShift, roi.y << kShift);
+  cv::fillConvexPoly(mask, poly, cv::Scalar(255), cv::LINE_8, kShift);
+  patch.copyTo(img(roi), mask);
+}
+
+// The relief box over the table render: its sides facing the camera, then its top.
+void DrawRelief(const PlanarScene& s, const CameraIntrinsics& k, const Pose6& pose, cv::Mat& img) {
+  const cv::Rect2d& b = s.object_box;
+  const double m = s.metres_per_px(), h = s.relief_m;
+  const Eigen::Vector3d up(0, 0, h);
+  const Eigen::Vector3d C = PoseToMatrix(pose).translation();
+  const double us[4] = {b.x, b.x + b.width, b.x + b.width, b.x}, vs[4] = {b.y, b.y, b.y + b.height, b.y + b.height};
+  std::array<Eigen::Vector3d, 4> foot;
+  for (int i = 0; i < 4; ++i) foot[i] = s.TableAt(us[i], vs[i]);
+  const Eigen::Vector3d centre = 0.25 * (foot[0] + foot[1] + foot[2] + foot[3]);
+  const cv::Rect whole(0, 0, s.texture.cols, s.texture.rows);
+  // The box's first and last texture column and row.
+  const int c0 = cvFloor(b.x), c1 = cvCeil(b.x + b.width) - 1, r0 = cvFloor(b.y), r1 = cvCeil(b.y + b.height) - 1;
+  const int rows = std::max(2, static_cast<int>(std::lround(h / m)));  // the side's height in texture pixels
+  for (int i = 0; i < 4; ++i) {
+    const Eigen::Vector3d& p = foot[i];
+    const Eigen::Vector3d& q = foot[(i + 1) & 3];
+    Eigen::Vector3d out = 0.5 * (p + q) - centre;
+    out.z() = 0;
+    if ((C - 0.5 * (p + q) - 0.5 * up).dot(out) <= 0) continue;  // faces away from the camera
+    // The side's texture: the top's edge along it (a row or a column of the box), drawn down.
+    const cv::Rect edge = (i == 0 ? cv::Rect(c0, r0, c1 - c0 + 1, 1)
+                           : i == 1 ? cv::Rect(c1, r0, 1, r1 - r0 + 1)
+                           : i == 2 ? cv::Rect(c0, r1, c1 - c0 + 1, 1)
+                                    : cv::Rect(c0, r0, 1, r1 - r0 + 1)) & whole;
+    if (edge.empty()) continue;
+    cv::Mat line = s.texture(edge).clone();
+    if (i % 2 == 1) line = line.t();
+    if (i >= 2) cv::flip(line, line, 1);  // runs from corner i to corner i + 1
+    cv::Mat side;
+    cv::repeat(line, rows, 1, side);
+    side.convertTo(side, -1, ReliefSideShade(i));
+    const Eigen::Vector3d a = (q - p) / side.cols, down = -up / rows;
+    DrawFace(side, PlaneToImage(k, pose, p + up, a, down), {p + up, q + up, q, p}, k, pose, img);
+  }
+  if (C.z() <= h) return;  // the top is seen from above only
+  const Eigen::Vector3d a(m * s.u_axis.x(), m * s.u_axis.y(), 0), bv(m * s.v_axis.x(), m * s.v_axis.y(), 0);
+  DrawFace(s.texture, PlaneToImage(k, pose, s.TableAt(0, 0) + up, a, bv),
+           {foot[0] + up, foot[1] + up, foot[2] + up, foot[3] + up}, k, pose, img);
+}
+
+}  // namespace
+
+cv::Mat RenderGeometry(const PlanarScene& s, const CameraIntrinsics& k, const Pose6& pose) {
   cv::Mat out;
   // warpPerspective inverts H and samples the texture bilinearly at each image pixel: the exact
   // plane-induced mapping, no forward splatting.
-  cv::warpPerspective(s.texture, out, h, cv::Size(k.width, k.height), cv::INTER_LINEAR,
-                      cv::BORDER_CONSTANT, cv::Scalar::all(s.background));
+  cv::warpPerspective(s.texture, out, ToCv(TextureToImage(s, k, pose)), cv::Size(k.width, k.height),
+                      cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar::all(s.background));
+  if (s.relief_m > 0) DrawRelief(s, k, pose, out);
   return out;
 }
 

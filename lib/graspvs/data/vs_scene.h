@@ -1,7 +1,9 @@
 // A visual-servoing scene: a real photo laid flat on the table (the plane z = 0 of the robot base
 // frame) and photographed by a pinhole eye-in-hand camera. Rendering is the exact plane-induced
 // homography (texture -> image) with bilinear sampling, then the capture's photometric variation.
-// No LibTorch.
+// With relief, the photo's object box stands on the table as a box: its top shows the box's part
+// of the photo at the box's height, its sides the top's edges drawn down, so that a sideways
+// move and a turn about the viewed point no longer look alike (parallax). No LibTorch.
 #pragma once
 
 #include <Eigen/Core>
@@ -41,6 +43,7 @@ struct PhotometricOptions {
 struct TableOptions {
   double width_m = 1.0;
   int background = 96;
+  double relief_m = 0;           // the object box stands this high as a box (0: flat)
   std::string Validate() const;  // "" or "scenes.<key> ..."
 };
 
@@ -53,11 +56,19 @@ struct PlanarScene {
   Eigen::Vector2d u_axis{1, 0}, v_axis{0, 1};
   cv::Rect2d object_box;      // texture pixels: what a view must show (else it is dropped)
   int background = 96;        // grey level of the table outside the texture
+  double relief_m = 0;        // the object box is a box this tall on the table (0: flat)
 
   double metres_per_px() const { return width_m / texture.cols; }
   // Texture pixel (u, v) -> base-frame point on the table.
   Eigen::Vector3d TableAt(double u, double v) const;
+  // The same raised to the object's top: where the object's pixel (u, v) is (relief_m up).
+  Eigen::Vector3d ObjectAt(double u, double v) const;
 };
+
+// How light each side of a relief box is against its top (lit from above): sides in order
+// v = box top edge, u = box right edge, v = box bottom edge, u = box left edge (texture pixels).
+// Each side has its own shade so that the edges between them show.
+double ReliefSideShade(int side);
 
 // Lays `texture` on the table centred under the reference camera's optical axis, its columns
 // along the reference image's x axis (so the reference view shows it upright). Its object box
@@ -86,6 +97,7 @@ struct SceneVariation {
   double extra_object = 0;               // probability of pasting another photo's object beside
   double shift_m = 0;                    // photo moved on the table by U(-s, s) along each of its axes, m
   double reference_visible = 1;          // a reference view must show this much of the object box
+  double relief_min = 0, relief_max = 0;  // the object box's height U(min, max), m (0, 0: scenes.relief_m)
   bool Varies() const;
   std::string Validate() const;          // "" or "scenes.<key> ..."
 };
@@ -108,10 +120,17 @@ cv::Rect2d ObjectBox(const std::string& texture_path, SceneKind kind, const cv::
 // 3x3 homography taking texture pixels to image pixels for a camera at 0Hc = pose.
 Eigen::Matrix3d TextureToImage(const PlanarScene& scene, const CameraIntrinsics& k, const Pose6& pose);
 
-// Fraction of the object box (a 5x5 grid of its points) in view; 0 if its centre is not.
+// The same for a plane through `origin` spanned by `a` and `b` (base frame, metres per source
+// pixel): source pixel (s, t) is origin + s a + t b.
+Eigen::Matrix3d PlaneToImage(const CameraIntrinsics& k, const Pose6& pose, const Eigen::Vector3d& origin,
+                             const Eigen::Vector3d& a, const Eigen::Vector3d& b);
+
+// Fraction of the object box (a 5x5 grid of its points, on its top) in view; 0 if its centre is not.
 double VisibleObjectFraction(const PlanarScene& scene, const CameraIntrinsics& k, const Pose6& pose);
 
-// The geometric render: the texture seen by the camera, background elsewhere.
+// The geometric render: the texture seen by the camera, background elsewhere; with relief, the
+// box's sides that face the camera and then its top drawn over the table (a convex box seen from
+// above needs no other order).
 cv::Mat RenderGeometry(const PlanarScene& scene, const CameraIntrinsics& k, const Pose6& pose);
 
 // The capture: geometry plus brightness, shadow, glossy highlight and noise drawn from `seed`.

@@ -56,6 +56,7 @@ Corners ImageRectToTable(const Corners& px, const CameraIntrinsics& k, const Pos
 
 namespace {
 
+// The labels' (x, y) in the base frame: on the object's top when it stands in relief.
 Corners TextureToTable(const PlanarScene& s, const Corners& c) {
   Corners out;
   for (int i = 0; i < 4; ++i) {
@@ -87,15 +88,17 @@ nlohmann::json RunGraspBench(const SimConfig& sim, const GraspBenchOptions& o, c
   fs::create_directories(out_dir);
   std::ofstream csv(out_dir + "/attempts.csv");
   csv << "target,attempt,converged,stop_reason,iterations,x_mm,y_mm,z_mm,alpha_deg,beta_deg,gamma_deg,image_px,best_jaccard,success,failure\n";
-  // The single-view assumption: the grasp's depth is the desired camera's distance to the table.
+  // The single-view assumption: the grasp's depth is the desired camera's distance to the
+  // object's top (the table with no relief).
   const Eigen::Isometry3d oHd = PoseToMatrix(sim.desired);
-  const double depth = -oHd.translation().z() / oHd.linear().col(2).z();
+  const double depth = (sim.table.relief_m - oHd.translation().z()) / oHd.linear().col(2).z();
 
   int attempts = 0, successes = 0, vs_failures = 0, grasp_failures = 0, total = static_cast<int>(picks.size()) * o.attempts;
   nlohmann::json per_target = nlohmann::json::array();
   for (size_t t = 0; t < picks.size(); ++t) {
     const CornellImage& im = ds.images[picks[t]];
     PlanarScene scene = MakePlanarScene(im.image_path, SceneKind::kSingle, o.width_m, sim.desired, sim.table.background);
+    scene.relief_m = sim.table.relief_m;
     std::vector<Corners> labels;
     for (const Corners& c : im.positives) labels.push_back(TextureToTable(scene, c));
     int ok = 0;
@@ -126,7 +129,7 @@ nlohmann::json RunGraspBench(const SimConfig& sim, const GraspBenchOptions& o, c
           std::vector<cv::Point> pts;
           for (const auto& p : c) {
             Eigen::Vector2d q;
-            Project(sim.camera, r.final_pose, scene.TableAt(p.x, p.y), &q);
+            Project(sim.camera, r.final_pose, scene.ObjectAt(p.x, p.y), &q);
             pts.emplace_back(cvRound(q.x()), cvRound(q.y()));
           }
           DrawRect(view, pts, cv::Scalar(255, 80, 0));

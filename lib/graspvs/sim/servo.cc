@@ -59,8 +59,8 @@ double ImageErrorPx(const PlanarScene& scene, const CameraIntrinsics& camera, co
   double sum = 0;
   for (int i = 0; i < 5; ++i) {
     Eigen::Vector2d p, q;
-    const Eigen::Vector3d on_table = scene.TableAt(us[i], vs[i]);
-    if (!Project(camera, pose, on_table, &p) || !Project(camera, desired, on_table, &q))
+    const Eigen::Vector3d on_object = scene.ObjectAt(us[i], vs[i]);
+    if (!Project(camera, pose, on_object, &p) || !Project(camera, desired, on_object, &q))
       return std::numeric_limits<double>::infinity();  // behind a camera
     sum += (p - q).norm();
   }
