@@ -4,6 +4,8 @@
 # Each IMAGE (a Cornell-format photo) becomes the scene (servo.scene=single:IMAGE) of CONFIG's
 # set-up (configs/servo_{table8,dynamic,moving}.yaml); results in runs/servo_scenes/<config>-<run>/.
 # Prints one line per image and the count that met the stop rule, the median final errors.
+# Environment: SETS (config overrides for every run, "key=value ...", e.g. "scenes.relief_m=0.06"
+# for scenes with relief), TAG (appended to the results folder's name), THREADS (2), GRASPVS.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 run=${1:?usage: scripts/servo_scenes.sh RUN CONFIG IMAGE...}
@@ -12,12 +14,14 @@ shift 2
 [ $# -gt 0 ] || { echo "servo_scenes.sh: no image given" >&2; exit 1; }
 bin=${GRASPVS:-build/graspvs}
 if [ "$run" = pbvs ]; then ctl=(--controller pbvs); else ctl=(--vs-checkpoint "$run"); fi
-out=runs/servo_scenes/$(basename "$cfg" .yaml)-$(basename "$run")
+sets=()
+for kv in ${SETS:-}; do sets+=(--set "$kv"); done
+out=runs/servo_scenes/$(basename "$cfg" .yaml)-$(basename "$run")${TAG:+-$TAG}
 mkdir -p "$out"
 for img in "$@"; do
   [ -f "$img" ] || { echo "servo_scenes.sh: $img not found" >&2; exit 1; }
   name=$(basename "$img" .png)
-  "$bin" -q --threads "${THREADS:-2}" servo --config "$cfg" "${ctl[@]}" --set "servo.scene=single:$img" \
+  "$bin" -q --threads "${THREADS:-2}" servo --config "$cfg" "${ctl[@]}" "${sets[@]}" --set "servo.scene=single:$img" \
     --out "$out/$name" --json > "$out/$name.json"
 done
 /usr/bin/python3 - "$out" "$@" <<'PY'

@@ -273,6 +273,9 @@ TEST(VsMake, ValidateNamesTheKey) {
       {[](VsMakeOptions& m) { m.vary.reference_visible = 0; }, "scenes.vary_reference_visible"},
       {[](VsMakeOptions& m) { m.table.relief_m = -0.01; }, "scenes.relief_m"},
       {[](VsMakeOptions& m) { m.vary.relief_min = 0.1, m.vary.relief_max = 0.05; }, "scenes.vary_relief_max"},
+      {[](VsMakeOptions& m) { m.table.relief_m = 0.25, m.poses.reference[2] = 0.3; }, "scenes.relief_m: the object's top"},
+      {[](VsMakeOptions& m) { m.vary.relief_max = 0.2, m.vary.height_min = 0.25, m.vary.height_max = 0.5; },
+       "scenes.vary_relief_max: the object's top"},
   };
   o.poses.count = {2, 2, 2};
   for (const auto& [spoil, key] : bad) {

@@ -307,6 +307,10 @@ TEST(Servo, PosesThatCannotServoAreNamed) {
   sim.desired[2] = -0.1;  // below the table
   EXPECT_EQ(sim.Validate().rfind("servo.desired must look down at the table", 0), 0u) << sim.Validate();
   sim = SimConfig();
+  sim.table.relief_m = 0.2;
+  sim.start[2] = 0.22;  // just above the box's top
+  EXPECT_EQ(sim.Validate().rfind("servo.start must be at least 5 cm above the object's top", 0), 0u) << sim.Validate();
+  sim = SimConfig();
   sim.start = {0.288, 0.344, 0.532, 0, 0, 0};  // looking up
   EXPECT_EQ(sim.Validate().rfind("servo.start must look down at the table", 0), 0u) << sim.Validate();
   const PlanarScene scene = Scene();

@@ -89,6 +89,11 @@ std::string VsMakeOptions::Validate() const {
       if (!(v >= 0)) return std::string("poses.") + names[k] + "_sd standard deviations must be >= 0";
   }
   if (const std::string why = vary.Validate(); !why.empty()) return why;
+  const double lowest = vary.height_max > 0 ? vary.height_min : poses.reference[2];
+  if (const double top = std::max(table.relief_m, vary.relief_max); top > 0 && !(lowest > top + 0.1))
+    return std::string(vary.relief_max > 0 ? "scenes.vary_relief_max" : "scenes.relief_m") +
+           ": the object's top must stay 10 cm below the lowest reference camera (poses.reference or "
+           "scenes.vary_height_min)";
   if (poses.count[0] + poses.count[1] + poses.count[2] < 2 * static_cast<int64_t>(NumScenes()))
     return "poses.low: poses.high + poses.mid + poses.low must give each scene (scenes.copies per photo) at least 2 views";
   return photo.Validate();

@@ -35,6 +35,9 @@ std::string SimConfig::Validate() const {
     const Eigen::Isometry3d H = PoseToMatrix(*pose);
     if (!(H.translation().z() > 0) || !(H.linear().col(2).z() < -1e-3))
       return std::string(key) + " must look down at the table: above it (z > 0) with the optical axis towards it";
+    if (!(H.translation().z() > table.relief_m + 0.05))
+      return std::string(key) + " must be at least 5 cm above the object's top (scenes.relief_m " +
+             std::to_string(table.relief_m) + " m): a camera at or below it cannot see the object as a grasp needs";
   }
   return "";
 }
