@@ -13,6 +13,9 @@
 # view's centre (scenes.vary_shift 0.12, vary_reference_visible 0.7), farther on-policy starts and
 # bfloat16 training: 101 min instead of about 255, but 36 VS failures on the benchmark instead of 2
 # (`git show 966f4f8:configs/vs_servo.yaml`).
+# Relief (the object box standing up to 8 cm tall: SETS="scenes.vary_relief_max=0.08"
+# scripts/vs_servo.sh RUN) cut the benchmark's VS failures by a third on a short schedule
+# (docs/sim.md, 2026-12-22); not yet measured at this full recipe, so not in it yet.
 #   build/graspvs vs-dataset make --config configs/vs_servo.yaml    # -> datasets/vs-servo
 #   build/graspvs train --config configs/vs_servo.yaml              # -> runs/vs_servo
 seed: 0

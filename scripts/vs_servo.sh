@@ -14,7 +14,9 @@
 # Environment: ROUNDS (3: the rounds behind docs/sim.md's benchmark; about 255 min on 2 cores),
 # ROUND_EPOCHS (1: epochs of each fine-tuning), ROUND_LR (0.0005,
 # cosine), THREADS (2), CHECKPOINT_EVERY (1000: steps between a training's checkpoints, so that a
-# killed round resumes mid-epoch), GRASPVS (the build/graspvs beside this script).
+# killed round resumes mid-epoch), GRASPVS (the build/graspvs beside this script), SETS (config
+# overrides for the dataset, every training and every on-policy step, "key=value ...", applied
+# before the script's own; e.g. "scenes.vary_relief_max=0.08" for scenes with relief).
 # Resumable: a step whose result exists is skipped, a killed training resumes from its last
 # checkpoint, a killed dataset or on-policy step starts over (they write through DIR.partial).
 set -euo pipefail
@@ -37,6 +39,8 @@ say() {
   echo "[vs_servo $(date +%T)] step $((done_steps + 1))/$steps: $* (elapsed $((el / 60)) min)" >&2
 }
 g() { "$bin" --threads "$threads" "$@"; }
+sets=()
+for kv in ${SETS:-}; do sets+=(--set "$kv"); done
 
 # A training round: resume a killed one, skip a finished one (RUN/result.json marks it).
 train_round() {
@@ -46,7 +50,7 @@ train_round() {
   if [ -f "$dir/checkpoints/last.pt" ]; then
     g train --resume "$dir" --json > "$dir/result.json.tmp"
   else
-    g train --config "$cfg" --out "$dir" --set "train.checkpoint_every=$checkpoint_every" "$@" --json > "$dir.result.tmp"
+    g train --config "$cfg" --out "$dir" "${sets[@]}" --set "train.checkpoint_every=$checkpoint_every" "$@" --json > "$dir.result.tmp"
     mv "$dir.result.tmp" "$dir/result.json.tmp"
   fi
   mv "$dir/result.json.tmp" "$dir/result.json"
@@ -59,7 +63,7 @@ eval_round() {
 }
 
 say "dataset ($cfg)"
-[ -f "$run/dataset/summary.json" ] || g vs-dataset make --config "$cfg" --out "$run/dataset" --json > /dev/null
+[ -f "$run/dataset/summary.json" ] || g vs-dataset make --config "$cfg" "${sets[@]}" --out "$run/dataset" --json > /dev/null
 done_steps=$((done_steps + 1))
 
 say "round 0: training"
@@ -71,7 +75,7 @@ for r in $(seq 1 "$rounds"); do
   prev=$run/round$((r - 1))
   say "round $r: on-policy episodes with $prev"
   [ -f "$run/onpolicy$r/summary.json" ] ||
-    g vs-dataset onpolicy --config "$cfg" --set "seed=$r" --vs-checkpoint "$prev" --from "$run/dataset" \
+    g vs-dataset onpolicy --config "$cfg" "${sets[@]}" --set "seed=$r" --vs-checkpoint "$prev" --from "$run/dataset" \
       --out "$run/onpolicy$r" --json > /dev/null
   done_steps=$((done_steps + 1))
 
