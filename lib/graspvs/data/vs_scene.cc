@@ -291,6 +291,7 @@ void DrawFace(const cv::Mat& src, const Eigen::Matrix3d& H, const std::array<Eig
   for (const Eigen::Vector3d& c : corners) {
     Eigen::Vector2d px;
     if (!Project(k, pose, c, &px)) return;
+    px = px.cwiseMax(-1e6).cwiseMin(1e6);  // a corner near the camera plane: keep the fixed point in int
     x0 = std::min(x0, px.x()), y0 = std::min(y0, px.y()), x1 = std::max(x1, px.x()), y1 = std::max(y1, px.y());
     poly.emplace_back(cvRound(px.x() * (1 << kShift)), cvRound(px.y() * (1 << kShift)));
   }
