@@ -118,7 +118,7 @@ TEST(VsScene, ReliefRenderMatchesRayCasting) {
     const Pose6 pose = MatrixToPose(oHc);
     const cv::Mat img = RenderGeometry(s, k, pose);
     int compared = 0, matched = 0;
-    std::array<int, 6> seen{};
+    std::array<int, 7> seen{};  // by face + 2
     for (int y = 2; y < k.height - 2; y += 2)
       for (int x = 2; x < k.width - 2; x += 2) {
         const int face = RayCastFace(s, k, pose, x, y);
