@@ -251,10 +251,19 @@ Eigen::Matrix3d PlaneToImage(const CameraIntrinsics& k, const Pose6& pose, const
   return k.K() * H.linear().transpose() * M;
 }
 
-Eigen::Matrix3d TextureToImage(const PlanarScene& s, const CameraIntrinsics& k, const Pose6& pose) {
+namespace {
+
+// The texture's plane raised by `z` (0: the table, relief_m: the box's top) -> image.
+Eigen::Matrix3d TexturePlaneToImage(const PlanarScene& s, const CameraIntrinsics& k, const Pose6& pose, double z) {
   const double m = s.metres_per_px();
   const Eigen::Vector3d a(m * s.u_axis.x(), m * s.u_axis.y(), 0), b(m * s.v_axis.x(), m * s.v_axis.y(), 0);
-  return PlaneToImage(k, pose, s.TableAt(0, 0), a, b);
+  return PlaneToImage(k, pose, s.TableAt(0, 0) + Eigen::Vector3d(0, 0, z), a, b);
+}
+
+}  // namespace
+
+Eigen::Matrix3d TextureToImage(const PlanarScene& s, const CameraIntrinsics& k, const Pose6& pose) {
+  return TexturePlaneToImage(s, k, pose, 0);
 }
 
 double VisibleObjectFraction(const PlanarScene& s, const CameraIntrinsics& k, const Pose6& pose) {
@@ -346,9 +355,8 @@ void DrawRelief(const PlanarScene& s, const CameraIntrinsics& k, const Pose6& po
     DrawFace(side, PlaneToImage(k, pose, p + up, a, down), {p + up, q + up, q, p}, k, pose, img);
   }
   if (C.z() <= h) return;  // the top is seen from above only
-  const Eigen::Vector3d a(m * s.u_axis.x(), m * s.u_axis.y(), 0), bv(m * s.v_axis.x(), m * s.v_axis.y(), 0);
-  DrawFace(s.texture, PlaneToImage(k, pose, s.TableAt(0, 0) + up, a, bv),
-           {foot[0] + up, foot[1] + up, foot[2] + up, foot[3] + up}, k, pose, img);
+  DrawFace(s.texture, TexturePlaneToImage(s, k, pose, h), {foot[0] + up, foot[1] + up, foot[2] + up, foot[3] + up}, k,
+           pose, img);
 }
 
 }  // namespace
