@@ -63,7 +63,9 @@ eval_round() {
 }
 
 say "dataset ($cfg)"
-[ -f "$run/dataset/summary.json" ] || g vs-dataset make --config "$cfg" "${sets[@]}" --out "$run/dataset" --json > /dev/null
+# Rendering is single-threaded per process: one process per thread.
+[ -f "$run/dataset/summary.json" ] ||
+  "$bin" --threads 1 vs-dataset make --nproc "$threads" --config "$cfg" "${sets[@]}" --out "$run/dataset" --json > /dev/null
 done_steps=$((done_steps + 1))
 
 say "round 0: training"

@@ -15,6 +15,7 @@
 #include "graspvs/config/vs_config.h"
 #include "graspvs/sim/onpolicy.h"
 #include "graspvs/sim/sim_config.h"
+#include "graspvs/train/launch.h"
 
 namespace graspvs::app {
 
@@ -57,14 +58,37 @@ void RegisterVsDataset(CLI::App& root) {
   make->add_option("--set", sets, "override a key: --set poses.high=200 (repeatable)");
   make->add_option("--out", out, "output folder (default: the config's data.root)");
   make->add_flag("--json", json, "print one JSON object");
+  static int nproc = 1;
+  static bool part = false;
+  make->add_option("--nproc", nproc, "render in N processes on this machine (--threads each); the same files as one")
+      ->check(CLI::PositiveNumber);
+  make->add_flag("--part", part, "")->group("");  // a worker of --nproc: its part is RANK of WORLD_SIZE
   make->callback([] {
+    const auto t0 = std::chrono::steady_clock::now();
     const Config cfg = Config::Load(config, sets);
     const VsMakeOptions o = ReadVsMakeOptions(cfg);
     const std::string dest = out.empty() ? cfg.Get<std::string>("data.root") : out;
-    const bool tty = !json && isatty(2);
-    const nlohmann::json s = MakeVsDataset(o, dest, [tty](int done, int total) {
+    const WorldEnv world = part ? WorldEnv::FromEnvironment() : WorldEnv{};
+    const bool tty = !json && isatty(2) && world.rank == 0;
+    const auto show = [tty](int done, int total) {
       if (tty) std::fprintf(stderr, "\r  %d/%d scenes rendered", done, total), std::fflush(stderr);
-    });
+    };
+    if (part) return RenderVsDatasetPart(o, dest, world.rank, world.world_size, show);
+    nlohmann::json s;
+    if (nproc == 1) {
+      s = MakeVsDataset(o, dest, show);
+    } else {  // the workers are this command again, each rendering every nproc-th scene
+      BeginVsDataset(o, dest);
+      try {
+        std::vector<std::string> args = OwnArgsWithout("--nproc");
+        args.push_back("--part");
+        RunWorkers(nproc, args);
+        s = FinishVsDataset(o, dest, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      } catch (...) {
+        AbandonVsDataset(dest);
+        throw;
+      }
+    }
     if (tty) std::fprintf(stderr, "\n");
     if (json) return PrintJson(s);
     PrintTable(s);

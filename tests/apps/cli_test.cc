@@ -104,6 +104,36 @@ TEST(Cli, VsDatasetErrors) {
   EXPECT_NE(r.err.find("no scene folder"), std::string::npos) << r.err;
 }
 
+// vs-dataset make --nproc 2: two worker processes, the same files as one process.
+TEST(Cli, VsDatasetMakeInProcessesGivesTheSameFiles) {
+  TempDir t;
+  t.Write("c.yaml", "scenes:\n  textures: [single:" + test::SampleDir() + "/pcd0153r.png, single:" +
+                        test::SampleDir() + "/pcd0155r.png]\n  copies: 2\n  vary_height_min: 0.4\n"
+                        "  vary_height_max: 0.6\n  vary_extra_object: 1\n"
+                        "poses: {high: 8, mid: 8, low: 8}\n");
+  const std::string make = "--threads 1 vs-dataset make --json --config " + (t / "c.yaml");
+  const auto one = RunGraspvs(make + " --out " + (t / "one"));
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  const auto two = RunGraspvs(make + " --nproc 2 --out " + (t / "two"));
+  ASSERT_EQ(two.exit_code, 0) << two.err;
+  auto a = nlohmann::json::parse(one.out), b = nlohmann::json::parse(two.out);
+  EXPECT_EQ(b["pairs"], a["pairs"]);
+  EXPECT_EQ(b["scenes"], a["scenes"]);
+  namespace fs = std::filesystem;
+  int files = 0;
+  for (const auto& e : fs::recursive_directory_iterator(t / "one")) {
+    if (!e.is_regular_file() || e.path().filename() == "summary.json") continue;
+    ++files;
+    const fs::path rel = fs::relative(e.path(), t / "one");
+    EXPECT_TRUE(test::Slurp(e.path().string()) == test::Slurp((fs::path(t / "two") / rel).string())) << rel;
+  }
+  EXPECT_EQ(files, 4 * 3 + 24 + 1);  // per scene texture, labels, manifest; the views; the preview
+  EXPECT_FALSE(fs::exists(t / "two.partial"));
+  const auto zero = RunGraspvs(make + " --nproc 0 --out " + (t / "zero"));
+  EXPECT_NE(zero.exit_code, 0);
+  EXPECT_NE(zero.err.find("--nproc"), std::string::npos) << zero.err;
+}
+
 TEST(Cli, ScoreAgreesWithAPolygonReference) {
   TempDir t;
   std::mt19937 gen(3);

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <opencv2/imgproc.hpp>
 #include <set>
@@ -142,6 +143,53 @@ TEST(VsMake, VariedCopiesKeepTheObjectInView) {
   EXPECT_EQ(heights.size(), 6u);  // every copy its own
   EXPECT_EQ(widths.size(), 6u);
   EXPECT_EQ(turns.size(), 6u);
+}
+
+// Every file of a folder (relative path -> bytes).
+std::map<std::string, std::string> FolderBytes(const std::string& root) {
+  std::map<std::string, std::string> out;
+  for (const auto& e : fs::recursive_directory_iterator(root))
+    if (e.is_regular_file()) out[fs::relative(e.path(), root).string()] = test::Slurp(e.path().string());
+  return out;
+}
+
+// Parts rendered in any order and assembled give MakeVsDataset's files, the summary's seconds
+// apart; a part that did not run is named, and abandoning leaves nothing.
+TEST(VsMake, PartsAssembleToTheSameDataset) {
+  test::TempDir tmp;
+  const VsMakeOptions o = ReadVsMakeOptions(SmallMakeConfig(tmp).With(
+      {"scenes.copies=2", "scenes.vary_height_min=0.4", "scenes.vary_height_max=0.6", "scenes.vary_turn_deg=90",
+       "scenes.vary_extra_object=1", "scenes.vary_relief_max=0.05"}));
+  ASSERT_EQ(o.NumScenes(), 4);
+  const nlohmann::json one = MakeVsDataset(o, tmp / "one");
+  BeginVsDataset(o, tmp / "parts");
+  RenderVsDatasetPart(o, tmp / "parts", 1, 3);
+  std::vector<std::pair<int, int>> progress;
+  RenderVsDatasetPart(o, tmp / "parts", 0, 3, [&](int done, int total) { progress.push_back({done, total}); });
+  // Part 0 of 3 is scenes 0 and 3; part 1 (scene 1) had finished before it.
+  EXPECT_EQ(progress, (std::vector<std::pair<int, int>>{{2, 4}, {3, 4}}));
+  try {
+    FinishVsDataset(o, tmp / "parts", 0);
+    ADD_FAILURE() << "a missing part was not noticed";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("scene 2 was not rendered"), std::string::npos) << e.what();
+  }
+  RenderVsDatasetPart(o, tmp / "parts", 2, 3);
+  nlohmann::json parts = FinishVsDataset(o, tmp / "parts", 0);
+  EXPECT_FALSE(fs::exists(tmp / "parts.partial"));
+  parts["root"] = one["root"];
+  parts["seconds"] = one["seconds"];
+  EXPECT_EQ(parts, one);
+  auto a = FolderBytes(tmp / "one"), b = FolderBytes(tmp / "parts");
+  ASSERT_EQ(a.size(), 4 * 3 + 15 + 2u);  // per scene texture, Labels, scene.yaml; 15 views; preview, summary
+  a.erase("summary.json"), b.erase("summary.json");
+  EXPECT_TRUE(a == b);
+  EXPECT_THROW(RenderVsDatasetPart(o, tmp / "never", 0, 2), Error);  // not begun
+  BeginVsDataset(o, tmp / "gone");
+  RenderVsDatasetPart(o, tmp / "gone", 0, 2);
+  AbandonVsDataset(tmp / "gone");
+  EXPECT_FALSE(fs::exists(tmp / "gone.partial"));
+  EXPECT_FALSE(fs::exists(tmp / "gone"));
 }
 
 // scenes.vary_shift moves the photo on the table, so the object sits off the reference view's

@@ -99,13 +99,15 @@ std::string VsMakeOptions::Validate() const {
   return photo.Validate();
 }
 
-nlohmann::json MakeVsDataset(const VsMakeOptions& o, const std::string& out_dir,
-                             const std::function<void(int, int)>& progress) {
-  const auto t0 = std::chrono::steady_clock::now();
-  if (const std::string why = o.Validate(); !why.empty()) throw OptionError(why);
-  if (fs::exists(out_dir) && !fs::is_empty(out_dir))
-    throw Error(out_dir + " exists and is not empty: choose another --out or remove it");
-  // Read every texture first: a bad path fails before anything is written.
+namespace {
+
+fs::path PartialDir(const std::string& out_dir) { return fs::path(out_dir).lexically_normal().string() + ".partial"; }
+// Each finished scene's summary entry, written last (through a rename), so that a file there
+// means a whole scene.
+fs::path PartsDir(const std::string& out_dir) { return PartialDir(out_dir) / ".parts"; }
+
+// Every photo as a scene on the table; a bad path fails here, before anything is written.
+std::vector<PlanarScene> LoadPhotos(const VsMakeOptions& o) {
   std::vector<PlanarScene> photos;
   for (const VsSceneSpec& spec : o.scenes) {
     PlanarScene s = MakePlanarScene(spec.path, spec.kind, o.table.width_m, o.poses.reference, o.table.background);
@@ -115,115 +117,168 @@ nlohmann::json MakeVsDataset(const VsMakeOptions& o, const std::string& out_dir,
                         std::to_string(o.min_visible) + "); check poses.reference, camera.* and scenes.width_m");
     photos.push_back(std::move(s));
   }
-  std::vector<const PlanarScene*> singles;  // what scenes.vary_extra_object pastes
+  return photos;
+}
+
+// Scene s: its photo's copy, varied from seeds of s alone; a variation whose reference view
+// misses the object is redrawn.
+VariedScene SceneOf(const VsMakeOptions& o, const std::vector<PlanarScene>& photos, int s) {
+  const int photo = s / o.vary.copies;
+  if (!o.vary.Varies()) return {photos[photo], o.poses.reference, 0};
+  std::vector<const PlanarScene*> others;  // what scenes.vary_extra_object pastes
   for (const PlanarScene& p : photos)
-    if (p.kind == SceneKind::kSingle) singles.push_back(&p);
-  // Each photo's copies, varied; a variation whose reference view misses the object is redrawn.
-  std::vector<VariedScene> scenes;
-  for (int s = 0; s < o.NumScenes(); ++s) {
-    const int photo = s / o.vary.copies;
-    if (!o.vary.Varies()) {
-      scenes.push_back({photos[photo], o.poses.reference, 0});
-      continue;
-    }
-    Rng rng(Rng::Derive(o.seed ^ 0x5CE7E5, s));
-    std::vector<const PlanarScene*> others;
-    for (const PlanarScene* p : singles)
-      if (p != &photos[photo]) others.push_back(p);
-    for (int tries = 0;; ++tries) {
-      if (tries == 100)
-        throw OptionError(o.scenes[photo].path + ": 100 varied scenes in a row do not show the object from their "
-                          "reference pose; narrow scenes.vary_height, vary_width, vary_tilt_deg or vary_shift");
-      VariedScene v = VaryScene(photos[photo], o.poses.reference, o.table.width_m, o.vary, others, rng);
-      if (VisibleObjectFraction(v.scene, o.camera, v.reference) < std::min(o.vary.reference_visible, 0.999)) continue;
-      scenes.push_back(std::move(v));
-      break;
-    }
+    if (p.kind == SceneKind::kSingle && &p != &photos[photo]) others.push_back(&p);
+  Rng rng(Rng::Derive(o.seed ^ 0x5CE7E5, s));
+  for (int tries = 0; tries < 100; ++tries) {
+    VariedScene v = VaryScene(photos[photo], o.poses.reference, o.table.width_m, o.vary, others, rng);
+    if (VisibleObjectFraction(v.scene, o.camera, v.reference) >= std::min(o.vary.reference_visible, 0.999)) return v;
   }
-  const fs::path out = fs::path(out_dir).lexically_normal();
-  const fs::path tmp = out.string() + ".partial";
+  throw OptionError(o.scenes[photo].path + ": 100 varied scenes in a row do not show the object from their "
+                    "reference pose; narrow scenes.vary_height, vary_width, vary_tilt_deg or vary_shift");
+}
+
+// Renders scene s into `tmp`/<name>; returns its summary entry, and in "preview" the file of its
+// first Low view (the nearest to the reference), for the contact sheet.
+nlohmann::json RenderScene(const VsMakeOptions& o, const VariedScene& varied, int s, const fs::path& tmp) {
+  const PlanarScene& scene = varied.scene;
+  const Pose6& reference = varied.reference;
+  const VsSceneSpec& spec = o.scenes[s / o.vary.copies];
+  const std::string name = SceneName(s, o.NumScenes(), o.vary.copies, spec);
+  const fs::path dir = tmp / name;
+  fs::create_directories(dir);
+  cv::imwrite((dir / "texture.png").string(), scene.texture);
+  const auto counts = o.SceneCounts(s);
+  Rng rng(Rng::Derive(o.seed, s));
+  std::vector<VsView> views;
+  VsSceneManifest m;
+  m.texture = "texture.png";
+  m.kind = scene.kind;
+  m.width_m = scene.width_m;
+  m.background = scene.background;
+  m.object_box = scene.object_box;
+  m.camera = o.camera;
+  m.reference = reference;
+  m.turn_deg = varied.turn_deg;
+  m.relief_m = scene.relief_m;
+  m.seed = o.seed;
+  ViewRange* ranges[3] = {&m.high, &m.mid, &m.low};
+  int dropped = 0;
+  std::string preview;
+  for (int k = 0; k < 3; ++k) {
+    ranges[k]->first = static_cast<int>(views.size());
+    for (int i = 0; i < counts[k]; ++i) {
+      VsView v;
+      v.n = static_cast<int>(views.size());
+      v.set = static_cast<PoseSet>(k);
+      for (int tries = 0;; ++tries) {
+        if (tries == 1000)
+          throw OptionError(spec.path + ": 1000 poses in a row miss the object; lower poses." + ToString(v.set) +
+                            "_sd or scenes.min_visible");
+        for (int a = 0; a < 6; ++a) v.pose[a] = reference[a] + o.poses.sd[k][a] * rng.Normal();
+        if (VisibleObjectFraction(scene, o.camera, v.pose) >= o.min_visible) break;
+        ++dropped;  // the authors too kept only the views that show the object
+      }
+      const cv::Mat img = RenderView(scene, o.camera, v.pose, o.photo, Rng::Derive(rng.Next(), v.n));
+      const std::string file = name + "/" + std::to_string(v.n) + ".png";
+      if (!cv::imwrite((tmp / file).string(), img, {cv::IMWRITE_PNG_COMPRESSION, 1}))
+        throw Error((tmp / file).string() + ": cannot write");
+      if (k == 2 && i == 0) preview = file;
+      views.push_back(v);
+    }
+    ranges[k]->last = static_cast<int>(views.size()) - 1;
+  }
+  WriteVsLabels((dir / "Labels.txt").string(), views);
+  WriteSceneManifest((dir / "scene.yaml").string(), m);
+  const int64_t pairs = PairCount(counts[0], counts[1], counts[2]);
+  spdlog::info("scene {}/{} {}: {} views ({} poses dropped), {} pairs", s + 1, o.NumScenes(), name, views.size(),
+               dropped, pairs);
+  return {{"name", name}, {"texture", spec.path}, {"kind", ToString(scene.kind)}, {"width_m", scene.width_m},
+          {"relief_m", scene.relief_m}, {"reference", reference}, {"high", counts[0]}, {"mid", counts[1]},
+          {"low", counts[2]}, {"dropped", dropped}, {"pairs", pairs}, {"preview", preview}};
+}
+
+int CountParts(const fs::path& parts) {
   std::error_code ec;
-  fs::remove_all(tmp, ec);
-  fs::create_directories(tmp);
+  int n = 0;
+  for (fs::directory_iterator it(parts, ec), end; !ec && it != end; it.increment(ec))
+    if (it->path().extension() == ".json") ++n;
+  return n;
+}
+
+}  // namespace
+
+void BeginVsDataset(const VsMakeOptions& o, const std::string& out_dir) {
+  if (const std::string why = o.Validate(); !why.empty()) throw OptionError(why);
+  if (fs::exists(out_dir) && !fs::is_empty(out_dir))
+    throw Error(out_dir + " exists and is not empty: choose another --out or remove it");
+  LoadPhotos(o);
+  std::error_code ec;
+  fs::remove_all(PartialDir(out_dir), ec);
+  fs::create_directories(PartsDir(out_dir));
+}
+
+void RenderVsDatasetPart(const VsMakeOptions& o, const std::string& out_dir, int part, int parts,
+                         const std::function<void(int, int)>& progress) {
+  if (parts < 1 || part < 0 || part >= parts)
+    throw OptionError("part " + std::to_string(part) + " of " + std::to_string(parts) + " does not exist");
+  const fs::path tmp = PartialDir(out_dir), done = PartsDir(out_dir);
+  if (!fs::is_directory(done)) throw Error(tmp.string() + ": not begun (BeginVsDataset makes it)");
+  const std::vector<PlanarScene> photos = LoadPhotos(o);
+  for (int s = part; s < o.NumScenes(); s += parts) {
+    const nlohmann::json entry = RenderScene(o, SceneOf(o, photos, s), s, tmp);
+    const fs::path file = done / (std::to_string(s) + ".json");
+    std::ofstream(file.string() + ".tmp") << entry.dump() << "\n";
+    fs::rename(file.string() + ".tmp", file);
+    if (progress) progress(CountParts(done), o.NumScenes());
+  }
+}
+
+nlohmann::json FinishVsDataset(const VsMakeOptions& o, const std::string& out_dir, double seconds) {
+  const fs::path out = fs::path(out_dir).lexically_normal(), tmp = PartialDir(out_dir), done = PartsDir(out_dir);
   nlohmann::json summary = {{"root", out.string()}, {"scenes", nlohmann::json::array()}};
   std::vector<cv::Mat> previews;
   int64_t views_total = 0, dropped_total = 0, pairs_total = 0;
+  for (int s = 0; s < o.NumScenes(); ++s) {
+    const fs::path file = done / (std::to_string(s) + ".json");
+    std::ifstream in(file);
+    if (!in) throw Error(file.string() + ": scene " + std::to_string(s) + " was not rendered by any part");
+    nlohmann::json entry = nlohmann::json::parse(in);
+    if (const std::string p = entry["preview"]; !p.empty()) previews.push_back(cv::imread((tmp / p).string()));
+    entry.erase("preview");
+    views_total += entry["high"].get<int64_t>() + entry["mid"].get<int64_t>() + entry["low"].get<int64_t>();
+    dropped_total += entry["dropped"].get<int64_t>();
+    pairs_total += entry["pairs"].get<int64_t>();
+    summary["scenes"].push_back(std::move(entry));
+  }
+  summary["views"] = views_total;
+  summary["dropped"] = dropped_total;
+  summary["pairs"] = pairs_total;
+  summary["seconds"] = seconds;
+  fs::remove_all(done);
+  WritePreview(previews, (tmp / "preview.png").string());
+  std::ofstream((tmp / "summary.json").string()) << summary.dump(2) << "\n";
+  if (fs::exists(out)) fs::remove(out);  // an empty folder
+  if (out.has_parent_path()) fs::create_directories(out.parent_path());
+  fs::rename(tmp, out);
+  return summary;
+}
+
+void AbandonVsDataset(const std::string& out_dir) {
+  std::error_code ec;
+  fs::remove_all(PartialDir(out_dir), ec);
+}
+
+nlohmann::json MakeVsDataset(const VsMakeOptions& o, const std::string& out_dir,
+                             const std::function<void(int, int)>& progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  BeginVsDataset(o, out_dir);
   try {
-    for (int s = 0; s < static_cast<int>(scenes.size()); ++s) {
-      const PlanarScene& scene = scenes[s].scene;
-      const Pose6& reference = scenes[s].reference;
-      const VsSceneSpec& spec = o.scenes[s / o.vary.copies];
-      const std::string name = SceneName(s, o.NumScenes(), o.vary.copies, spec);
-      const fs::path dir = tmp / name;
-      fs::create_directories(dir);
-      cv::imwrite((dir / "texture.png").string(), scene.texture);
-      const auto counts = o.SceneCounts(s);
-      Rng rng(Rng::Derive(o.seed, s));
-      std::vector<VsView> views;
-      VsSceneManifest m;
-      m.texture = "texture.png";
-      m.kind = scene.kind;
-      m.width_m = scene.width_m;
-      m.background = scene.background;
-      m.object_box = scene.object_box;
-      m.camera = o.camera;
-      m.reference = reference;
-      m.turn_deg = scenes[s].turn_deg;
-      m.relief_m = scene.relief_m;
-      m.seed = o.seed;
-      ViewRange* ranges[3] = {&m.high, &m.mid, &m.low};
-      int dropped = 0;
-      for (int k = 0; k < 3; ++k) {
-        ranges[k]->first = static_cast<int>(views.size());
-        for (int i = 0; i < counts[k]; ++i) {
-          VsView v;
-          v.n = static_cast<int>(views.size());
-          v.set = static_cast<PoseSet>(k);
-          for (int tries = 0;; ++tries) {
-            if (tries == 1000)
-              throw OptionError(spec.path + ": 1000 poses in a row miss the object; lower poses." +
-                                ToString(v.set) + "_sd or scenes.min_visible");
-            for (int a = 0; a < 6; ++a) v.pose[a] = reference[a] + o.poses.sd[k][a] * rng.Normal();
-            if (VisibleObjectFraction(scene, o.camera, v.pose) >= o.min_visible) break;
-            ++dropped;  // the authors too kept only the views that show the object
-          }
-          const cv::Mat img = RenderView(scene, o.camera, v.pose, o.photo, Rng::Derive(rng.Next(), v.n));
-          if (!cv::imwrite((dir / (std::to_string(v.n) + ".png")).string(), img,
-                           {cv::IMWRITE_PNG_COMPRESSION, 1}))
-            throw Error((dir / (std::to_string(v.n) + ".png")).string() + ": cannot write");
-          if (k == 2 && i == 0) previews.push_back(img);
-          views.push_back(v);
-        }
-        ranges[k]->last = static_cast<int>(views.size()) - 1;
-      }
-      WriteVsLabels((dir / "Labels.txt").string(), views);
-      WriteSceneManifest((dir / "scene.yaml").string(), m);
-      const int64_t pairs = PairCount(counts[0], counts[1], counts[2]);
-      summary["scenes"].push_back({{"name", name}, {"texture", spec.path}, {"kind", ToString(scene.kind)},
-                                   {"width_m", scene.width_m}, {"relief_m", scene.relief_m}, {"reference", reference},
-                                   {"high", counts[0]}, {"mid", counts[1]}, {"low", counts[2]},
-                                   {"dropped", dropped}, {"pairs", pairs}});
-      views_total += static_cast<int64_t>(views.size());
-      dropped_total += dropped;
-      pairs_total += pairs;
-      spdlog::info("scene {}/{} {}: {} views ({} poses dropped), {} pairs", s + 1, scenes.size(), name,
-                   views.size(), dropped, pairs);
-      if (progress) progress(s + 1, static_cast<int>(scenes.size()));
-    }
-    summary["views"] = views_total;
-    summary["dropped"] = dropped_total;
-    summary["pairs"] = pairs_total;
-    summary["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    WritePreview(previews, (tmp / "preview.png").string());
-    std::ofstream((tmp / "summary.json").string()) << summary.dump(2) << "\n";
-    if (fs::exists(out)) fs::remove(out);  // an empty folder
-    if (out.has_parent_path()) fs::create_directories(out.parent_path());
-    fs::rename(tmp, out);
+    RenderVsDatasetPart(o, out_dir, 0, 1, progress);
+    return FinishVsDataset(o, out_dir, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   } catch (...) {
-    fs::remove_all(tmp, ec);
+    AbandonVsDataset(out_dir);
     throw;
   }
-  return summary;
 }
 
 }  // namespace graspvs

@@ -55,4 +55,20 @@ struct VsMakeOptions {
 nlohmann::json MakeVsDataset(const VsMakeOptions& o, const std::string& out_dir,
                              const std::function<void(int, int)>& progress = {});
 
+// The same dataset made in parts, by several processes (`vs-dataset make --nproc N`): scenes are
+// independent (each draws from seeds of its own index), so part p of n renders the scenes
+// s = p, p + n, ... and the assembled folder holds the same files as MakeVsDataset's.
+//   BeginVsDataset     validates, reads every photo, refuses a non-empty out_dir, and makes a
+//                      fresh <out_dir>.partial (before any part starts)
+//   RenderVsDatasetPart  renders its scenes into <out_dir>.partial; `progress(done, scenes)`
+//                      counts every part's finished scenes
+//   FinishVsDataset    after every part: the summary (also summary.json), preview.png, and the
+//                      rename to out_dir; a scene no part finished is an Error
+//   AbandonVsDataset   removes <out_dir>.partial (what a failed part leaves)
+void BeginVsDataset(const VsMakeOptions& o, const std::string& out_dir);
+void RenderVsDatasetPart(const VsMakeOptions& o, const std::string& out_dir, int part, int parts,
+                         const std::function<void(int, int)>& progress = {});
+nlohmann::json FinishVsDataset(const VsMakeOptions& o, const std::string& out_dir, double seconds);
+void AbandonVsDataset(const std::string& out_dir);
+
 }  // namespace graspvs
