@@ -82,7 +82,7 @@ void RegisterVsDataset(CLI::App& root) {
       try {
         std::vector<std::string> args = OwnArgsWithout("--nproc");
         args.push_back("--part");
-        RunWorkers(nproc, args);
+        RunWorkers(nproc, args, 0, "Nothing was written: run the command again.");  // no collective to wait for
         s = FinishVsDataset(o, dest, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
       } catch (...) {
         AbandonVsDataset(dest);

@@ -77,7 +77,8 @@ WorldEnv WorldEnv::FromEnvironment() {
   return e;
 }
 
-void RunWorkers(int nproc, const std::vector<std::string>& args, double grace_seconds) {
+void RunWorkers(int nproc, const std::vector<std::string>& args, double grace_seconds,
+                const std::string& after_failure) {
   if (nproc < 1) throw OptionError("--nproc must be at least 1, got " + std::to_string(nproc));
   if (WorldEnv::FromEnvironment().distributed())
     throw OptionError("--nproc inside a data-parallel world (WORLD_SIZE is set): give one or the other");
@@ -162,8 +163,7 @@ void RunWorkers(int nproc, const std::vector<std::string>& args, double grace_se
   if (forwarded_signal) throw Error(std::string("--nproc: stopped by ") + strsignal(forwarded_signal));
   if (failed_rank >= 0)
     throw Error("--nproc " + std::to_string(nproc) + ": rank " + std::to_string(failed_rank) + " " +
-                Describe(failed_status) + " (its message is above); the other ranks were stopped. A run "
-                "that saved a checkpoint continues with --resume RUN (with any --nproc)");
+                Describe(failed_status) + " (its message is above); the other ranks were stopped. " + after_failure);
 }
 
 std::vector<std::string> OwnArgsWithout(const std::string& option) {

@@ -24,8 +24,11 @@ struct WorldEnv {
 // 0..nproc-1 of one world on this machine (MASTER_ADDR 127.0.0.1, a free MASTER_PORT) and waits
 // for all. When one fails, the others get `grace_seconds` to stop on their own (their next
 // collective fails) and are then terminated. Throws an Error naming the first rank that failed
-// and how; SIGINT and SIGTERM to the launcher reach every worker.
-void RunWorkers(int nproc, const std::vector<std::string>& args, double grace_seconds = 10);
+// and how, then `after_failure` (what the user can do); SIGINT and SIGTERM to the launcher reach
+// every worker.
+void RunWorkers(int nproc, const std::vector<std::string>& args, double grace_seconds = 10,
+                const std::string& after_failure =
+                    "A run that saved a checkpoint continues with --resume RUN (with any --nproc)");
 
 // This process's arguments (/proc/self/cmdline, the program name dropped) without `option` and
 // its value ("--nproc 2" or "--nproc=2"): what each worker of RunWorkers is given.
