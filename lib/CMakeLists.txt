@@ -11,6 +11,7 @@ add_library(graspvs_core
   graspvs/common/error.cc
   graspvs/common/rng.cc
   graspvs/common/files.cc
+  graspvs/common/partial_folder.cc
   graspvs/common/progress.cc
   graspvs/common/yaml_keys.cc
   graspvs/geometry/rectangle.cc

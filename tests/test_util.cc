@@ -45,6 +45,13 @@ std::string Slurp(const std::string& path) {
   return ss.str();
 }
 
+std::map<std::string, std::string> FolderBytes(const std::string& root) {
+  std::map<std::string, std::string> out;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(root))
+    if (e.is_regular_file()) out[std::filesystem::relative(e.path(), root).string()] = Slurp(e.path().string());
+  return out;
+}
+
 RunResult RunGraspvs(const std::string& args) { return RunCommand(std::string(GRASPVS_BINARY) + " " + args); }
 
 RunResult RunCommand(const std::string& command) {

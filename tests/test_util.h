@@ -1,6 +1,7 @@
 // Helpers shared by the tests: the real Cornell sample, temp folders, running the binary.
 #pragma once
 
+#include <map>
 #include <string>
 
 #include "graspvs/common/error.h"
@@ -43,6 +44,8 @@ struct RunResult {
 RunResult RunGraspvs(const std::string& args);
 // A whole file as a string ("" when it cannot be read).
 std::string Slurp(const std::string& path);
+// Every regular file under `root`: its path relative to root -> its bytes.
+std::map<std::string, std::string> FolderBytes(const std::string& root);
 // Runs a shell command line the same way.
 RunResult RunCommand(const std::string& command);
 

@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <memory>
+#include <optional>
 
 #include "commands.h"
 #include "controller.h"
@@ -42,6 +43,16 @@ void PrintTable(const nlohmann::json& j) {
     std::printf("%-36s %6d %6d %6d %9lld\n", s.value("name", std::string("")).c_str(), s["high"].get<int>(),
                 s["mid"].get<int>(), s["low"].get<int>(), static_cast<long long>(s["pairs"].get<int64_t>()));
   std::printf("total: %zu scenes, %lld pairs\n", j["scenes"].size(), static_cast<long long>(j["pairs"].get<int64_t>()));
+}
+
+void PrintOnPolicy(const nlohmann::json& s, bool json) {
+  if (json) return PrintJson(s);
+  std::printf("%d episodes (%d converged, %d lost the target; median final error %.1f mm, %.2f deg): %lld views, "
+              "%lld pairs in %.0f s -> %s\n",
+              s["episodes"].get<int>(), s["converged"].get<int>(), s["lost"].get<int>(),
+              s["median_final_mm"].get<double>(), s["median_final_deg"].get<double>(),
+              static_cast<long long>(s["views"].get<int64_t>()), static_cast<long long>(s["pairs"].get<int64_t>()),
+              s["seconds"].get<double>(), s["root"].get<std::string>().c_str());
 }
 
 }  // namespace
@@ -125,25 +136,42 @@ void RegisterVsDataset(CLI::App& root) {
   onpolicy->add_option("--from", from, "VS dataset whose scenes the episodes run on (default: data.root)");
   onpolicy->add_option("--out", out, "output folder (a VS dataset of one scene per episode)")->required();
   onpolicy->add_flag("--json", json, "print one JSON object");
+  static int onpolicy_nproc = 1;
+  static bool onpolicy_part = false;
+  onpolicy->add_option("--nproc", onpolicy_nproc, "run the episodes in N processes on this machine (--threads each)")
+      ->check(CLI::PositiveNumber);
+  onpolicy->add_flag("--part", onpolicy_part, "")->group("");  // a worker of --nproc: RANK of WORLD_SIZE
   onpolicy->callback([] {
+    const auto t0 = std::chrono::steady_clock::now();
     const Config cfg = Config::Load(config, sets);
     const OnPolicyOptions o = ReadOnPolicyOptions(cfg);
     const SimConfig sim = ReadSimConfig(cfg);
     const VsDataset base = LoadVsDataset(from.empty() ? cfg.Get<std::string>("data.root") : from);
-    std::unique_ptr<VsPredictor> holder;
+    const WorldEnv world = onpolicy_part ? WorldEnv::FromEnvironment() : WorldEnv{};
+    std::unique_ptr<VsPredictor> holder;  // loaded by the launcher too: a bad checkpoint fails once, here
     const VsController controller = MakeController(sim, vs_checkpoint, &holder);
+    if (onpolicy_nproc > 1) {  // the workers are this command again, each running every nproc-th episode
+      BeginOnPolicy(base, o, out);
+      nlohmann::json s;
+      try {
+        std::vector<std::string> args = OwnArgsWithout("--nproc");
+        args.push_back("--part");
+        RunWorkers(onpolicy_nproc, args, 0, "Nothing was written: run the command again.");
+        s = FinishOnPolicy(base, o, out, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      } catch (...) {
+        AbandonOnPolicy(out);
+        throw;
+      }
+      return PrintOnPolicy(s, json);
+    }
     // Progress on stderr (stdout may hold the JSON): redrawn on a terminal, logged in a pipeline.
-    const nlohmann::json s = [&] {
-      Progress progress("on-policy episode", o.episodes, !json && isatty(2));
-      return CollectOnPolicy(base, o, sim, controller, out, [&](int done, int) { progress.Update(done); });
-    }();
-    if (json) return PrintJson(s);
-    std::printf("%d episodes (%d converged, %d lost the target; median final error %.1f mm, %.2f deg): %lld views, "
-                "%lld pairs in %.0f s -> %s\n",
-                s["episodes"].get<int>(), s["converged"].get<int>(), s["lost"].get<int>(),
-                s["median_final_mm"].get<double>(), s["median_final_deg"].get<double>(),
-                static_cast<long long>(s["views"].get<int64_t>()), static_cast<long long>(s["pairs"].get<int64_t>()),
-                s["seconds"].get<double>(), out.c_str());
+    std::optional<Progress> progress;  // one for the world: rank 0's, counting every part's episodes
+    if (world.rank == 0) progress.emplace("on-policy episode", o.episodes, !json && isatty(2));
+    const auto show = [&](int done, int) {
+      if (progress) progress->Update(done);
+    };
+    if (onpolicy_part) return RunOnPolicyPart(base, o, sim, controller, out, world.rank, world.world_size, show);
+    PrintOnPolicy(CollectOnPolicy(base, o, sim, controller, out, show), json);
   });
 
   auto* summary = cmd->add_subcommand("summary", "scenes, views and pairs of a VS dataset folder");

@@ -50,6 +50,17 @@ TEST(Cli, VsServoRecipeRunsResumesAndIsACheckpoint) {
   int scenes = 0;
   for (const auto& e : std::filesystem::directory_iterator(tmp / "run/data1")) scenes += e.is_directory();
   EXPECT_EQ(scenes, 4 + 3);
+  // The on-policy step again in two processes (1 thread each, as the script's): the same files.
+  std::filesystem::create_directories(tmp / "p2");
+  const auto op2 = RunGraspvs("--threads 1 -q vs-dataset onpolicy --nproc 2 --config " + (tmp / "tiny.yaml") +
+                              " --set seed=1 --vs-checkpoint " + (tmp / "run/round0") + " --from " + (tmp / "run/dataset") +
+                              " --out " + (tmp / "p2/onpolicy1") + " --json");
+  ASSERT_EQ(op2.exit_code, 0) << op2.err;
+  EXPECT_EQ(nlohmann::json::parse(op2.out)["converged"], rounds[0]["onpolicy"]["converged"]);
+  auto op1_files = test::FolderBytes(tmp / "run/onpolicy1"), op2_files = test::FolderBytes(tmp / "p2/onpolicy1");
+  EXPECT_GT(op1_files.size(), 3 * 5u);
+  op1_files.erase("summary.json"), op2_files.erase("summary.json");
+  EXPECT_TRUE(op1_files == op2_files);
   const auto servo = RunGraspvs("-q servo --config " + std::string(GRASPVS_SOURCE_DIR) +
                                 "/configs/servo_table8.yaml --set servo.scene=single:" + test::SampleDir() +
                                 "/pcd0150r.png --set servo.max_iterations=5 --vs-checkpoint " + (tmp / "run") +
@@ -120,14 +131,10 @@ TEST(Cli, VsDatasetMakeInProcessesGivesTheSameFiles) {
   EXPECT_EQ(b["pairs"], a["pairs"]);
   EXPECT_EQ(b["scenes"], a["scenes"]);
   namespace fs = std::filesystem;
-  int files = 0;
-  for (const auto& e : fs::recursive_directory_iterator(t / "one")) {
-    if (!e.is_regular_file() || e.path().filename() == "summary.json") continue;
-    ++files;
-    const fs::path rel = fs::relative(e.path(), t / "one");
-    EXPECT_TRUE(test::Slurp(e.path().string()) == test::Slurp((fs::path(t / "two") / rel).string())) << rel;
-  }
-  EXPECT_EQ(files, 4 * 3 + 24 + 1);  // per scene texture, labels, manifest; the views; the preview
+  auto files_one = test::FolderBytes(t / "one"), files_two = test::FolderBytes(t / "two");
+  EXPECT_EQ(files_one.size(), 4 * 3 + 24 + 2u);  // per scene texture, labels, manifest; the views; preview, summary
+  files_one.erase("summary.json"), files_two.erase("summary.json");
+  EXPECT_TRUE(files_one == files_two);
   EXPECT_FALSE(fs::exists(t / "two.partial"));
   const auto zero = RunGraspvs(make + " --nproc 0 --out " + (t / "zero"));
   EXPECT_NE(zero.exit_code, 0);

@@ -4,7 +4,6 @@
 
 #include <filesystem>
 #include <fstream>
-#include <map>
 #include <sstream>
 #include <opencv2/imgproc.hpp>
 #include <set>
@@ -145,14 +144,6 @@ TEST(VsMake, VariedCopiesKeepTheObjectInView) {
   EXPECT_EQ(turns.size(), 6u);
 }
 
-// Every file of a folder (relative path -> bytes).
-std::map<std::string, std::string> FolderBytes(const std::string& root) {
-  std::map<std::string, std::string> out;
-  for (const auto& e : fs::recursive_directory_iterator(root))
-    if (e.is_regular_file()) out[fs::relative(e.path(), root).string()] = test::Slurp(e.path().string());
-  return out;
-}
-
 // Parts rendered in any order and assembled give MakeVsDataset's files, the summary's seconds
 // apart; a part that did not run is named, and abandoning leaves nothing.
 TEST(VsMake, PartsAssembleToTheSameDataset) {
@@ -172,7 +163,7 @@ TEST(VsMake, PartsAssembleToTheSameDataset) {
     FinishVsDataset(o, tmp / "parts", 0);
     ADD_FAILURE() << "a missing part was not noticed";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("scene 2 was not rendered"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("scene 2 was not made by any part"), std::string::npos) << e.what();
   }
   RenderVsDatasetPart(o, tmp / "parts", 2, 3);
   nlohmann::json parts = FinishVsDataset(o, tmp / "parts", 0);
@@ -180,7 +171,7 @@ TEST(VsMake, PartsAssembleToTheSameDataset) {
   parts["root"] = one["root"];
   parts["seconds"] = one["seconds"];
   EXPECT_EQ(parts, one);
-  auto a = FolderBytes(tmp / "one"), b = FolderBytes(tmp / "parts");
+  auto a = test::FolderBytes(tmp / "one"), b = test::FolderBytes(tmp / "parts");
   ASSERT_EQ(a.size(), 4 * 3 + 15 + 2u);  // per scene texture, Labels, scene.yaml; 15 views; preview, summary
   a.erase("summary.json"), b.erase("summary.json");
   EXPECT_TRUE(a == b);

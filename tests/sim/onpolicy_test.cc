@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "graspvs/common/error.h"
+#include "graspvs/common/files.h"
 #include "graspvs/config/config.h"
 #include "graspvs/config/vs_config.h"
 #include "graspvs/data/vs_batches.h"
@@ -100,6 +101,44 @@ TEST(OnPolicy, WritesTheVisitedStatesWithTheirExactLabels) {
   for (size_t k = 0; k < ds.scenes.size(); ++k)
     for (size_t i = 0; i < ds.scenes[k].views.size(); ++i)
       EXPECT_EQ(ds.scenes[k].views[i].pose, again.scenes[k].views[i].pose);
+}
+
+// Episodes run in parts (any order) and assembled: CollectOnPolicy's files, summary.json's
+// seconds apart; an episode no part ran is named.
+TEST(OnPolicy, PartsAssembleToTheSameEpisodes) {
+  test::TempDir tmp;
+  const VsDataset base = SmallDataset(tmp);
+  SimConfig sim;
+  sim.photo = PhotometricOptions();
+  OnPolicyOptions o;
+  o.episodes = 3;
+  o.max_iterations = 20;
+  o.keep_every = 5;
+  o.desired_views = 2;
+  const VsController half = [](const cv::Mat&, const cv::Mat&, const Eigen::Isometry3d& dHc) {
+    return Twist(0.5 * VelocityLabel(dHc));
+  };
+  fs::create_directories(tmp / "a"), fs::create_directories(tmp / "b");
+  const nlohmann::json one = CollectOnPolicy(base, o, sim, half, tmp / "a/op");
+  BeginOnPolicy(base, o, tmp / "b/op");
+  RunOnPolicyPart(base, o, sim, half, tmp / "b/op", 1, 2);
+  EXPECT_NE(test::ErrorMessage([&] { FinishOnPolicy(base, o, tmp / "b/op", 0); }).find("episode 0 was not made"),
+            std::string::npos);
+  std::vector<int> progress;
+  RunOnPolicyPart(base, o, sim, half, tmp / "b/op", 0, 2, [&](int done, int) { progress.push_back(done); });
+  EXPECT_EQ(progress, (std::vector<int>{2, 3}));
+  nlohmann::json two = FinishOnPolicy(base, o, tmp / "b/op", one["seconds"]);
+  EXPECT_FALSE(fs::exists(tmp / "b/op.partial"));
+  two["root"] = one["root"];
+  EXPECT_EQ(two, one);
+  auto a = test::FolderBytes(tmp / "a/op"), b = test::FolderBytes(tmp / "b/op");
+  ASSERT_EQ(a.size(), 3 * (3 + 2 + 4) + 1u);  // per episode texture, Labels, scene.yaml, 2 desired, 4 visited
+  a.erase("summary.json"), b.erase("summary.json");
+  EXPECT_TRUE(a == b);
+  // summary.json's episodes are the same, in order.
+  const nlohmann::json ja = ReadJsonFile(tmp / "a/op/summary.json"), jb = ReadJsonFile(tmp / "b/op/summary.json");
+  EXPECT_EQ(ja["per_episode"], jb["per_episode"]);
+  EXPECT_EQ(ja["per_episode"].size(), 3u);
 }
 
 TEST(OnPolicy, RefusesBadInputAndLeavesNothing) {

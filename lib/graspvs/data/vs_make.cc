@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "graspvs/common/error.h"
+#include "graspvs/common/partial_folder.h"
 #include "graspvs/common/rng.h"
 #include "graspvs/data/vs_dataset.h"
 
@@ -100,11 +101,6 @@ std::string VsMakeOptions::Validate() const {
 }
 
 namespace {
-
-fs::path PartialDir(const std::string& out_dir) { return fs::path(out_dir).lexically_normal().string() + ".partial"; }
-// Each finished scene's summary entry, written last (through a rename), so that a file there
-// means a whole scene.
-fs::path PartsDir(const std::string& out_dir) { return PartialDir(out_dir) / ".parts"; }
 
 // Every photo as a scene on the table; a bad path fails here, before anything is written.
 std::vector<PlanarScene> LoadPhotos(const VsMakeOptions& o) {
@@ -197,53 +193,38 @@ nlohmann::json RenderScene(const VsMakeOptions& o, const VariedScene& varied, in
           {"low", counts[2]}, {"dropped", dropped}, {"pairs", pairs}, {"preview", preview}};
 }
 
-int CountParts(const fs::path& parts) {
-  std::error_code ec;
-  int n = 0;
-  for (fs::directory_iterator it(parts, ec), end; !ec && it != end; it.increment(ec))
-    if (it->path().extension() == ".json") ++n;
-  return n;
-}
-
 }  // namespace
 
 void BeginVsDataset(const VsMakeOptions& o, const std::string& out_dir) {
   if (const std::string why = o.Validate(); !why.empty()) throw OptionError(why);
-  if (fs::exists(out_dir) && !fs::is_empty(out_dir))
-    throw Error(out_dir + " exists and is not empty: choose another --out or remove it");
+  const PartialFolder folder(out_dir);
+  if (fs::exists(folder.out()) && !fs::is_empty(folder.out()))  // before reading every photo
+    throw Error(folder.out() + " exists and is not empty: choose another --out or remove it");
   LoadPhotos(o);
-  std::error_code ec;
-  fs::remove_all(PartialDir(out_dir), ec);
-  fs::create_directories(PartsDir(out_dir));
+  folder.Begin();
 }
 
 void RenderVsDatasetPart(const VsMakeOptions& o, const std::string& out_dir, int part, int parts,
                          const std::function<void(int, int)>& progress) {
   if (parts < 1 || part < 0 || part >= parts)
     throw OptionError("part " + std::to_string(part) + " of " + std::to_string(parts) + " does not exist");
-  const fs::path tmp = PartialDir(out_dir), done = PartsDir(out_dir);
-  if (!fs::is_directory(done)) throw Error(tmp.string() + ": not begun (BeginVsDataset makes it)");
+  const PartialFolder folder(out_dir);
+  folder.RequireBegun();
   const std::vector<PlanarScene> photos = LoadPhotos(o);
   for (int s = part; s < o.NumScenes(); s += parts) {
-    const nlohmann::json entry = RenderScene(o, SceneOf(o, photos, s), s, tmp);
-    const fs::path file = done / (std::to_string(s) + ".json");
-    std::ofstream(file.string() + ".tmp") << entry.dump() << "\n";
-    fs::rename(file.string() + ".tmp", file);
-    if (progress) progress(CountParts(done), o.NumScenes());
+    folder.MarkDone(s, RenderScene(o, SceneOf(o, photos, s), s, folder.tmp()));
+    if (progress) progress(folder.CountDone(), o.NumScenes());
   }
 }
 
 nlohmann::json FinishVsDataset(const VsMakeOptions& o, const std::string& out_dir, double seconds) {
-  const fs::path out = fs::path(out_dir).lexically_normal(), tmp = PartialDir(out_dir), done = PartsDir(out_dir);
-  nlohmann::json summary = {{"root", out.string()}, {"scenes", nlohmann::json::array()}};
+  const PartialFolder folder(out_dir);
+  nlohmann::json summary = {{"root", folder.out()}, {"scenes", nlohmann::json::array()}};
   std::vector<cv::Mat> previews;
   int64_t views_total = 0, dropped_total = 0, pairs_total = 0;
-  for (int s = 0; s < o.NumScenes(); ++s) {
-    const fs::path file = done / (std::to_string(s) + ".json");
-    std::ifstream in(file);
-    if (!in) throw Error(file.string() + ": scene " + std::to_string(s) + " was not rendered by any part");
-    nlohmann::json entry = nlohmann::json::parse(in);
-    if (const std::string p = entry["preview"]; !p.empty()) previews.push_back(cv::imread((tmp / p).string()));
+  for (nlohmann::json& entry : folder.Collect(o.NumScenes(), "scene")) {
+    if (const std::string p = entry["preview"]; !p.empty())
+      previews.push_back(cv::imread((fs::path(folder.tmp()) / p).string()));
     entry.erase("preview");
     views_total += entry["high"].get<int64_t>() + entry["mid"].get<int64_t>() + entry["low"].get<int64_t>();
     dropped_total += entry["dropped"].get<int64_t>();
@@ -254,19 +235,13 @@ nlohmann::json FinishVsDataset(const VsMakeOptions& o, const std::string& out_di
   summary["dropped"] = dropped_total;
   summary["pairs"] = pairs_total;
   summary["seconds"] = seconds;
-  fs::remove_all(done);
-  WritePreview(previews, (tmp / "preview.png").string());
-  std::ofstream((tmp / "summary.json").string()) << summary.dump(2) << "\n";
-  if (fs::exists(out)) fs::remove(out);  // an empty folder
-  if (out.has_parent_path()) fs::create_directories(out.parent_path());
-  fs::rename(tmp, out);
+  WritePreview(previews, (fs::path(folder.tmp()) / "preview.png").string());
+  std::ofstream((fs::path(folder.tmp()) / "summary.json").string()) << summary.dump(2) << "\n";
+  folder.Commit();
   return summary;
 }
 
-void AbandonVsDataset(const std::string& out_dir) {
-  std::error_code ec;
-  fs::remove_all(PartialDir(out_dir), ec);
-}
+void AbandonVsDataset(const std::string& out_dir) { PartialFolder(out_dir).Abandon(); }
 
 nlohmann::json MakeVsDataset(const VsMakeOptions& o, const std::string& out_dir,
                              const std::function<void(int, int)>& progress) {

@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -10,6 +11,7 @@
 
 #include "graspvs/common/error.h"
 #include "graspvs/common/files.h"
+#include "graspvs/common/partial_folder.h"
 #include "graspvs/common/rng.h"
 #include "graspvs/config/vs_config.h"
 
@@ -58,114 +60,149 @@ void WriteView(const fs::path& dir, int n, const cv::Mat& img) {
 
 }  // namespace
 
-nlohmann::json CollectOnPolicy(const VsDataset& base, const OnPolicyOptions& o, const SimConfig& sim,
-                               const VsController& controller, const std::string& out_dir,
-                               const std::function<void(int, int)>& progress) {
-  const auto t0 = std::chrono::steady_clock::now();
-  if (const std::string why = o.Validate(); !why.empty()) throw OptionError(why);
+namespace {
+
+std::vector<const VsScene*> EpisodeScenes(const VsDataset& base) {
   std::vector<const VsScene*> scenes;
   for (const VsScene& s : base.scenes)
     if (s.has_manifest) scenes.push_back(&s);
   if (scenes.empty()) throw DataError(base.root + ": no scene with a scene.yaml to run episodes on");
-  if (fs::exists(out_dir) && !fs::is_empty(out_dir))
-    throw Error(out_dir + " exists and is not empty: choose another --out or remove it");
-  const fs::path out = fs::path(out_dir).lexically_normal();
-  const fs::path tmp = out.string() + ".partial";
-  const std::string prefix = out.filename().string();
-  std::error_code ec;
-  fs::remove_all(tmp, ec);
-  fs::create_directories(tmp);
+  return scenes;
+}
+
+// Episode e on scene e mod scenes, from seeds of e alone: its folder in `tmp` and its entry of
+// summary.json's per_episode (with "converged", which the summary counts).
+nlohmann::json RunEpisode(const VsScene& sc, const OnPolicyOptions& o, const SimConfig& sim,
+                          const VsController& controller, int e, const fs::path& tmp, const std::string& prefix) {
   ServoOptions servo = sim.servo;
   servo.max_iterations = o.max_iterations;
   const PhotometricOptions still = sim.photo.WithoutVariation();
+  const PlanarScene scene = ManifestScene(sc);
+  const CameraIntrinsics& camera = sc.manifest.camera;
+  Rng rng(Rng::Derive(sim.seed ^ 0x0DA66E4, e));
+  // N(around, sd) per axis, drawn again until the view shows the object.
+  auto draw = [&](const Pose6& around, const Pose6& sd, const std::string& what) {
+    for (int tries = 0; tries < 1000; ++tries) {
+      Pose6 p = around;
+      for (int a = 0; a < 6; ++a) p[a] += sd[a] * rng.Normal();
+      if (VisibleObjectFraction(scene, camera, p) >= o.min_visible) return p;
+    }
+    throw OptionError(sc.dir + ": 1000 " + what + " poses in a row miss the object; lower onpolicy." + what + "_sd");
+  };
+  const Pose6 desired = draw(sc.manifest.reference, o.desired_sd, "desired");
+  const Pose6 start = draw(desired, o.start_sd, "start");
+  const uint64_t episode_seed = rng.Next();
+  const ServoResult r = RunServo(scene, camera, desired, start, controller, sim.robot, servo, sim.photo, episode_seed);
+
+  char name[32];
+  std::snprintf(name, sizeof name, "_e%04d", e);
+  const fs::path dir = tmp / (prefix + name);
+  fs::create_directories(dir);
+  fs::copy_file(fs::path(sc.dir) / sc.manifest.texture, dir / "texture.png");
+  std::vector<VsView> views;
+  for (int k = 0; k < o.desired_views; ++k) {  // the first as the loop sees it, the rest as captures
+    VsView v;
+    v.n = k;
+    v.pose = desired;
+    v.set = PoseSet::kLow;
+    WriteView(dir, k, k == 0 ? RenderView(scene, camera, desired, still, 0)
+                             : RenderView(scene, camera, desired, sim.photo, Rng::Derive(episode_seed, 1000000 + k)));
+    views.push_back(v);
+  }
+  for (size_t i = 0; i < r.steps.size(); i += o.keep_every) {
+    const ServoStep& s = r.steps[i];
+    if (s.visible < o.min_visible) continue;
+    VsView v;
+    v.n = static_cast<int>(views.size());
+    v.pose = s.pose;
+    v.set = PoseSet::kHigh;
+    WriteView(dir, v.n, ServoFrame(scene, camera, s.pose, sim.photo, episode_seed, static_cast<int>(i)));  // as the loop saw it
+    views.push_back(v);
+  }
+  VsSceneManifest m = sc.manifest;
+  m.texture = "texture.png";
+  // m.reference stays the base scene's: it places the photo on the table (PlaceTexture); the
+  // episode's desired pose is its Low views' pose in Labels.txt.
+  m.seed = sim.seed;
+  m.low = {0, o.desired_views - 1};
+  m.high = {o.desired_views, static_cast<int>(views.size()) - 1};
+  m.mid = {};
+  WriteVsLabels((dir / "Labels.txt").string(), views);
+  WriteSceneManifest((dir / "scene.yaml").string(), m);
+  const int visited = static_cast<int>(views.size()) - o.desired_views;
+  return {{"name", prefix + name},        {"scene", sc.name},           {"stop_reason", r.stop_reason},
+          {"iterations", r.iterations},   {"final_error", r.final_error}, {"views", views.size()},
+          {"pairs", PairCount(visited, 0, o.desired_views)}, {"converged", r.converged}};
+}
+
+}  // namespace
+
+void BeginOnPolicy(const VsDataset& base, const OnPolicyOptions& o, const std::string& out_dir) {
+  if (const std::string why = o.Validate(); !why.empty()) throw OptionError(why);
+  EpisodeScenes(base);
+  PartialFolder(out_dir).Begin();
+}
+
+void RunOnPolicyPart(const VsDataset& base, const OnPolicyOptions& o, const SimConfig& sim,
+                     const VsController& controller, const std::string& out_dir, int part, int parts,
+                     const std::function<void(int, int)>& progress) {
+  if (parts < 1 || part < 0 || part >= parts)
+    throw OptionError("part " + std::to_string(part) + " of " + std::to_string(parts) + " does not exist");
+  const std::vector<const VsScene*> scenes = EpisodeScenes(base);
+  const PartialFolder folder(out_dir);
+  folder.RequireBegun();
+  const std::string prefix = fs::path(folder.out()).filename().string();
+  for (int e = part; e < o.episodes; e += parts) {
+    folder.MarkDone(e, RunEpisode(*scenes[e % scenes.size()], o, sim, controller, e, folder.tmp(), prefix));
+    if (progress) progress(folder.CountDone(), o.episodes);
+  }
+}
+
+nlohmann::json FinishOnPolicy(const VsDataset& base, const OnPolicyOptions& o, const std::string& out_dir,
+                              double seconds) {
+  const PartialFolder folder(out_dir);
   int64_t views_total = 0, pairs_total = 0;
   int converged = 0, lost = 0;
   std::vector<double> final_mm, final_deg;
   nlohmann::json episodes = nlohmann::json::array();
-  try {
-    for (int e = 0; e < o.episodes; ++e) {
-      const VsScene& sc = *scenes[e % scenes.size()];
-      const PlanarScene scene = ManifestScene(sc);
-      const CameraIntrinsics& camera = sc.manifest.camera;
-      Rng rng(Rng::Derive(sim.seed ^ 0x0DA66E4, e));
-      // N(around, sd) per axis, drawn again until the view shows the object.
-      auto draw = [&](const Pose6& around, const Pose6& sd, const std::string& what) {
-        for (int tries = 0; tries < 1000; ++tries) {
-          Pose6 p = around;
-          for (int a = 0; a < 6; ++a) p[a] += sd[a] * rng.Normal();
-          if (VisibleObjectFraction(scene, camera, p) >= o.min_visible) return p;
-        }
-        throw OptionError(sc.dir + ": 1000 " + what + " poses in a row miss the object; lower onpolicy." + what + "_sd");
-      };
-      const Pose6 desired = draw(sc.manifest.reference, o.desired_sd, "desired");
-      const Pose6 start = draw(desired, o.start_sd, "start");
-      const uint64_t episode_seed = rng.Next();
-      const ServoResult r = RunServo(scene, camera, desired, start, controller, sim.robot, servo, sim.photo, episode_seed);
-      converged += r.converged;
-      lost += r.stop_reason == "target_lost";
-      final_mm.push_back(std::hypot(r.final_error[0], r.final_error[1], r.final_error[2]));
-      final_deg.push_back(std::max({std::abs(r.final_error[3]), std::abs(r.final_error[4]), std::abs(r.final_error[5])}));
+  for (nlohmann::json& ep : folder.Collect(o.episodes, "episode")) {
+    const std::array<double, 6> f = ep["final_error"];
+    converged += ep["converged"].get<bool>();
+    lost += ep["stop_reason"] == "target_lost";
+    final_mm.push_back(std::hypot(f[0], f[1], f[2]));
+    final_deg.push_back(std::max({std::abs(f[3]), std::abs(f[4]), std::abs(f[5])}));
+    views_total += ep["views"].get<int64_t>();
+    pairs_total += ep["pairs"].get<int64_t>();
+    ep.erase("converged");
+    episodes.push_back(std::move(ep));
+  }
+  nlohmann::json summary = {
+      {"root", folder.out()},         {"from", base.root},
+      {"episodes", o.episodes},       {"views", views_total},
+      {"pairs", pairs_total},         {"converged", converged},
+      {"lost", lost},                 {"median_final_mm", Median(final_mm)},
+      {"median_final_deg", Median(final_deg)},
+      {"seconds", seconds},
+      {"per_episode", episodes}};
+  WriteJsonFile((fs::path(folder.tmp()) / "summary.json").string(), summary);
+  folder.Commit();
+  summary.erase("per_episode");
+  return summary;
+}
 
-      char name[32];
-      std::snprintf(name, sizeof name, "_e%04d", e);
-      const fs::path dir = tmp / (prefix + name);
-      fs::create_directories(dir);
-      fs::copy_file(fs::path(sc.dir) / sc.manifest.texture, dir / "texture.png");
-      std::vector<VsView> views;
-      for (int k = 0; k < o.desired_views; ++k) {  // the first as the loop sees it, the rest as captures
-        VsView v;
-        v.n = k;
-        v.pose = desired;
-        v.set = PoseSet::kLow;
-        WriteView(dir, k, k == 0 ? RenderView(scene, camera, desired, still, 0)
-                                 : RenderView(scene, camera, desired, sim.photo, Rng::Derive(episode_seed, 1000000 + k)));
-        views.push_back(v);
-      }
-      for (size_t i = 0; i < r.steps.size(); i += o.keep_every) {
-        const ServoStep& s = r.steps[i];
-        if (s.visible < o.min_visible) continue;
-        VsView v;
-        v.n = static_cast<int>(views.size());
-        v.pose = s.pose;
-        v.set = PoseSet::kHigh;
-        WriteView(dir, v.n, ServoFrame(scene, camera, s.pose, sim.photo, episode_seed, static_cast<int>(i)));  // as the loop saw it
-        views.push_back(v);
-      }
-      VsSceneManifest m = sc.manifest;
-      m.texture = "texture.png";
-      // m.reference stays the base scene's: it places the photo on the table (PlaceTexture); the
-      // episode's desired pose is its Low views' pose in Labels.txt.
-      m.seed = sim.seed;
-      m.low = {0, o.desired_views - 1};
-      m.high = {o.desired_views, static_cast<int>(views.size()) - 1};
-      m.mid = {};
-      WriteVsLabels((dir / "Labels.txt").string(), views);
-      WriteSceneManifest((dir / "scene.yaml").string(), m);
-      const int visited = static_cast<int>(views.size()) - o.desired_views;
-      const int64_t pairs = PairCount(visited, 0, o.desired_views);
-      views_total += static_cast<int64_t>(views.size());
-      pairs_total += pairs;
-      episodes.push_back({{"name", prefix + name}, {"scene", sc.name}, {"stop_reason", r.stop_reason},
-                          {"iterations", r.iterations}, {"final_error", r.final_error}, {"views", views.size()},
-                          {"pairs", pairs}});
-      if (progress) progress(e + 1, o.episodes);
-    }
-    nlohmann::json summary = {
-        {"root", out.string()},         {"from", base.root},
-        {"episodes", o.episodes},       {"views", views_total},
-        {"pairs", pairs_total},         {"converged", converged},
-        {"lost", lost},                 {"median_final_mm", Median(final_mm)},
-        {"median_final_deg", Median(final_deg)},
-        {"seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()},
-        {"per_episode", episodes}};
-    WriteJsonFile((tmp / "summary.json").string(), summary);
-    if (fs::exists(out)) fs::remove(out);  // an empty folder
-    if (out.has_parent_path()) fs::create_directories(out.parent_path());
-    fs::rename(tmp, out);
-    summary.erase("per_episode");
-    return summary;
+void AbandonOnPolicy(const std::string& out_dir) { PartialFolder(out_dir).Abandon(); }
+
+nlohmann::json CollectOnPolicy(const VsDataset& base, const OnPolicyOptions& o, const SimConfig& sim,
+                               const VsController& controller, const std::string& out_dir,
+                               const std::function<void(int, int)>& progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  BeginOnPolicy(base, o, out_dir);
+  try {
+    RunOnPolicyPart(base, o, sim, controller, out_dir, 0, 1, progress);
+    return FinishOnPolicy(base, o, out_dir,
+                          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   } catch (...) {
-    fs::remove_all(tmp, ec);
+    AbandonOnPolicy(out_dir);
     throw;
   }
 }

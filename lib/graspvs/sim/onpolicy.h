@@ -40,4 +40,17 @@ nlohmann::json CollectOnPolicy(const VsDataset& base, const OnPolicyOptions& o, 
                                const VsController& controller, const std::string& out_dir,
                                const std::function<void(int, int)>& progress = {});
 
+// The same episodes run in parts, by several processes (`vs-dataset onpolicy --nproc N`, as
+// vs_make.h's parts): part p of n runs episodes p, p + n, ...; the assembled folder holds the
+// same files as CollectOnPolicy's when every part's controller gives the same commands (the same
+// model at the same thread count). Begin validates and makes <out_dir>.partial; Finish writes
+// the summary and renames (an episode no part ran is an Error); Abandon removes the rest.
+void BeginOnPolicy(const VsDataset& base, const OnPolicyOptions& o, const std::string& out_dir);
+void RunOnPolicyPart(const VsDataset& base, const OnPolicyOptions& o, const SimConfig& sim,
+                     const VsController& controller, const std::string& out_dir, int part, int parts,
+                     const std::function<void(int, int)>& progress = {});
+nlohmann::json FinishOnPolicy(const VsDataset& base, const OnPolicyOptions& o, const std::string& out_dir,
+                              double seconds);
+void AbandonOnPolicy(const std::string& out_dir);
+
 }  // namespace graspvs

@@ -1,0 +1,71 @@
+#include "graspvs/common/partial_folder.h"
+
+#include <filesystem>
+#include <fstream>
+
+#include "graspvs/common/error.h"
+
+namespace fs = std::filesystem;
+
+namespace graspvs {
+
+PartialFolder::PartialFolder(const std::string& out_dir)
+    : out_(fs::path(out_dir).lexically_normal().string()),
+      tmp_(out_ + ".partial"),
+      parts_((fs::path(tmp_) / ".parts").string()) {}
+
+void PartialFolder::Begin() const {
+  if (fs::exists(out_) && !fs::is_empty(out_))
+    throw Error(out_ + " exists and is not empty: choose another --out or remove it");
+  std::error_code ec;
+  fs::remove_all(tmp_, ec);
+  fs::create_directories(parts_);
+}
+
+void PartialFolder::RequireBegun() const {
+  if (!fs::is_directory(parts_)) throw Error(tmp_ + ": not begun (its parts need the folder made first)");
+}
+
+void PartialFolder::MarkDone(int i, const nlohmann::json& entry) const {
+  const std::string file = (fs::path(parts_) / (std::to_string(i) + ".json")).string();
+  {
+    std::ofstream out(file + ".tmp");
+    out << entry.dump() << "\n";
+    if (!out.flush()) throw Error(file + ".tmp: cannot write");
+  }
+  fs::rename(file + ".tmp", file);
+}
+
+int PartialFolder::CountDone() const {
+  std::error_code ec;
+  int n = 0;
+  for (fs::directory_iterator it(parts_, ec), end; !ec && it != end; it.increment(ec))
+    if (it->path().extension() == ".json") ++n;
+  return n;
+}
+
+std::vector<nlohmann::json> PartialFolder::Collect(int n, const std::string& what) const {
+  std::vector<nlohmann::json> entries;
+  for (int i = 0; i < n; ++i) {
+    const std::string file = (fs::path(parts_) / (std::to_string(i) + ".json")).string();
+    std::ifstream in(file);
+    if (!in) throw Error(tmp_ + ": " + what + " " + std::to_string(i) + " was not made by any part");
+    entries.push_back(nlohmann::json::parse(in));
+  }
+  return entries;
+}
+
+void PartialFolder::Commit() const {
+  fs::remove_all(parts_);
+  const fs::path out(out_);
+  if (fs::exists(out)) fs::remove(out);  // an empty folder
+  if (out.has_parent_path()) fs::create_directories(out.parent_path());
+  fs::rename(tmp_, out);
+}
+
+void PartialFolder::Abandon() const {
+  std::error_code ec;
+  fs::remove_all(tmp_, ec);
+}
+
+}  // namespace graspvs
