@@ -11,6 +11,7 @@ set(GRASPVS_TEST_BINARY "" CACHE FILEPATH "graspvs binary for graspvs_core_tests
 add_executable(graspvs_core_tests
   test_util.cc
   common/files_test.cc
+  common/partial_folder_test.cc
   common/progress_test.cc
   geometry/rectangle_test.cc
   geometry/pose_test.cc
