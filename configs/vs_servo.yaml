@@ -15,8 +15,8 @@
 # (`git show 966f4f8:configs/vs_servo.yaml`).
 # Relief (the object box standing up to 8 cm tall: SETS="scenes.vary_relief_max=0.08"
 # scripts/vs_servo.sh RUN) cut the benchmark's VS failures by a third on a short schedule
-# (docs/sim.md, 2026-12-22); at this full schedule in bfloat16 it gave 23 VS failures at round 2
-# against this recipe's 6 (docs/sim.md, "Relief at the full schedule"), so it is not in it.
+# (docs/sim.md, 2026-12-22); at this full schedule in bfloat16 it gave 19 VS failures at round 3
+# against this recipe's 2 (docs/sim.md, "Relief at the full schedule"), so it is not in it.
 #   build/graspvs vs-dataset make --config configs/vs_servo.yaml    # -> datasets/vs-servo
 #   build/graspvs train --config configs/vs_servo.yaml              # -> runs/vs_servo
 seed: 0
