@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include <chrono>
+#include <functional>
 #include <memory>
 #include <optional>
 
@@ -43,6 +44,21 @@ void PrintTable(const nlohmann::json& j) {
     std::printf("%-36s %6d %6d %6d %9lld\n", s.value("name", std::string("")).c_str(), s["high"].get<int>(),
                 s["mid"].get<int>(), s["low"].get<int>(), static_cast<long long>(s["pairs"].get<int64_t>()));
   std::printf("total: %zu scenes, %lld pairs\n", j["scenes"].size(), static_cast<long long>(j["pairs"].get<int64_t>()));
+}
+
+// The launcher of --nproc: the workers are this command again with --part (each renders its
+// RANK of WORLD_SIZE into the begun folder); `finish` assembles the parts, `abandon` removes
+// them when any worker fails.
+nlohmann::json RunParts(int nproc, const std::function<nlohmann::json()>& finish, const std::function<void()>& abandon) {
+  try {
+    std::vector<std::string> args = OwnArgsWithout("--nproc");
+    args.push_back("--part");
+    RunWorkers(nproc, args, 0, "Nothing was written: run the command again.");  // no collective to wait for
+    return finish();
+  } catch (...) {
+    abandon();
+    throw;
+  }
 }
 
 void PrintOnPolicy(const nlohmann::json& s, bool json) {
@@ -90,15 +106,10 @@ void RegisterVsDataset(CLI::App& root) {
       s = MakeVsDataset(o, dest, show);
     } else {  // the workers are this command again, each rendering every nproc-th scene
       BeginVsDataset(o, dest);
-      try {
-        std::vector<std::string> args = OwnArgsWithout("--nproc");
-        args.push_back("--part");
-        RunWorkers(nproc, args, 0, "Nothing was written: run the command again.");  // no collective to wait for
-        s = FinishVsDataset(o, dest, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-      } catch (...) {
-        AbandonVsDataset(dest);
-        throw;
-      }
+      s = RunParts(
+          nproc,
+          [&] { return FinishVsDataset(o, dest, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()); },
+          [&] { AbandonVsDataset(dest); });
     }
     if (tty) std::fprintf(stderr, "\n");
     if (json) return PrintJson(s);
@@ -152,17 +163,12 @@ void RegisterVsDataset(CLI::App& root) {
     const VsController controller = MakeController(sim, vs_checkpoint, &holder);
     if (onpolicy_nproc > 1) {  // the workers are this command again, each running every nproc-th episode
       BeginOnPolicy(base, o, out);
-      nlohmann::json s;
-      try {
-        std::vector<std::string> args = OwnArgsWithout("--nproc");
-        args.push_back("--part");
-        RunWorkers(onpolicy_nproc, args, 0, "Nothing was written: run the command again.");
-        s = FinishOnPolicy(base, o, out, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-      } catch (...) {
-        AbandonOnPolicy(out);
-        throw;
-      }
-      return PrintOnPolicy(s, json);
+      return PrintOnPolicy(
+          RunParts(
+              onpolicy_nproc,
+              [&] { return FinishOnPolicy(base, o, out, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()); },
+              [&] { AbandonOnPolicy(out); }),
+          json);
     }
     // Progress on stderr (stdout may hold the JSON): redrawn on a terminal, logged in a pipeline.
     std::optional<Progress> progress;  // one for the world: rank 0's, counting every part's episodes

@@ -33,6 +33,11 @@ VsDataset SmallDataset(const test::TempDir& tmp) {
 // The on-policy labeller against the label function: each episode's folder holds the states the
 // controller visited (the loop re-run gives the same poses), the desired renders as its Low set,
 // and every pair's label is the exact velocity from that state to the desired pose.
+// A controller that creeps at half of PBVS: the loop visits states across the way in.
+VsController HalfOfPbvs() {
+  return [](const cv::Mat&, const cv::Mat&, const Eigen::Isometry3d& dHc) { return Twist(0.5 * VelocityLabel(dHc)); };
+}
+
 TEST(OnPolicy, WritesTheVisitedStatesWithTheirExactLabels) {
   test::TempDir tmp;
   const VsDataset base = SmallDataset(tmp);
@@ -43,10 +48,7 @@ TEST(OnPolicy, WritesTheVisitedStatesWithTheirExactLabels) {
   o.max_iterations = 40;
   o.keep_every = 4;
   o.desired_views = 2;
-  // A controller that creeps at half of PBVS: the loop visits states across the way in.
-  const VsController half = [](const cv::Mat&, const cv::Mat&, const Eigen::Isometry3d& dHc) {
-    return Twist(0.5 * VelocityLabel(dHc));
-  };
+  const VsController half = HalfOfPbvs();
   const nlohmann::json s = CollectOnPolicy(base, o, sim, half, tmp / "op1");
   EXPECT_FALSE(fs::exists(tmp / "op1.partial"));
   EXPECT_EQ(s["episodes"].get<int>(), 3);
@@ -115,9 +117,7 @@ TEST(OnPolicy, PartsAssembleToTheSameEpisodes) {
   o.max_iterations = 20;
   o.keep_every = 5;
   o.desired_views = 2;
-  const VsController half = [](const cv::Mat&, const cv::Mat&, const Eigen::Isometry3d& dHc) {
-    return Twist(0.5 * VelocityLabel(dHc));
-  };
+  const VsController half = HalfOfPbvs();
   fs::create_directories(tmp / "a"), fs::create_directories(tmp / "b");
   const nlohmann::json one = CollectOnPolicy(base, o, sim, half, tmp / "a/op");
   BeginOnPolicy(base, o, tmp / "b/op");

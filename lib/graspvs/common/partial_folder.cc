@@ -1,9 +1,9 @@
 #include "graspvs/common/partial_folder.h"
 
 #include <filesystem>
-#include <fstream>
 
 #include "graspvs/common/error.h"
+#include "graspvs/common/files.h"
 
 namespace fs = std::filesystem;
 
@@ -14,9 +14,13 @@ PartialFolder::PartialFolder(const std::string& out_dir)
       tmp_(out_ + ".partial"),
       parts_((fs::path(tmp_) / ".parts").string()) {}
 
-void PartialFolder::Begin() const {
+void PartialFolder::RefuseNonEmptyOut() const {
   if (fs::exists(out_) && !fs::is_empty(out_))
     throw Error(out_ + " exists and is not empty: choose another --out or remove it");
+}
+
+void PartialFolder::Begin() const {
+  RefuseNonEmptyOut();
   std::error_code ec;
   fs::remove_all(tmp_, ec);
   fs::create_directories(parts_);
@@ -27,20 +31,15 @@ void PartialFolder::RequireBegun() const {
 }
 
 void PartialFolder::MarkDone(int i, const nlohmann::json& entry) const {
-  const std::string file = (fs::path(parts_) / (std::to_string(i) + ".json")).string();
-  {
-    std::ofstream out(file + ".tmp");
-    out << entry.dump() << "\n";
-    if (!out.flush()) throw Error(file + ".tmp: cannot write");
-  }
-  fs::rename(file + ".tmp", file);
+  WriteJsonFile((fs::path(parts_) / (std::to_string(i) + ".json")).string(), entry);
 }
 
 int PartialFolder::CountDone() const {
   std::error_code ec;
   int n = 0;
   for (fs::directory_iterator it(parts_, ec), end; !ec && it != end; it.increment(ec))
-    if (it->path().extension() == ".json") ++n;
+    // WriteJsonFile's temporaries are hidden (".name.<pid>-<n>.tmp.json"): not a finished item.
+    if (it->path().extension() == ".json" && it->path().filename().string()[0] != '.') ++n;
   return n;
 }
 
@@ -48,9 +47,8 @@ std::vector<nlohmann::json> PartialFolder::Collect(int n, const std::string& wha
   std::vector<nlohmann::json> entries;
   for (int i = 0; i < n; ++i) {
     const std::string file = (fs::path(parts_) / (std::to_string(i) + ".json")).string();
-    std::ifstream in(file);
-    if (!in) throw Error(tmp_ + ": " + what + " " + std::to_string(i) + " was not made by any part");
-    entries.push_back(nlohmann::json::parse(in));
+    if (!fs::exists(file)) throw Error(tmp_ + ": " + what + " " + std::to_string(i) + " was not made by any part");
+    entries.push_back(ReadJsonFile(file));
   }
   return entries;
 }

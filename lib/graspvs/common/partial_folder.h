@@ -17,6 +17,8 @@ class PartialFolder {
   const std::string& out() const { return out_; }
   const std::string& tmp() const { return tmp_; }  // where the items' files go
 
+  // Error when out exists and is not empty (Begin's first check, for callers that check early).
+  void RefuseNonEmptyOut() const;
   // Refuses an existing non-empty out (Error), then makes a fresh, empty tmp.
   void Begin() const;
   // Error unless Begin made tmp (a part started before its folder, or after it was removed).

@@ -198,8 +198,7 @@ nlohmann::json RenderScene(const VsMakeOptions& o, const VariedScene& varied, in
 void BeginVsDataset(const VsMakeOptions& o, const std::string& out_dir) {
   if (const std::string why = o.Validate(); !why.empty()) throw OptionError(why);
   const PartialFolder folder(out_dir);
-  if (fs::exists(folder.out()) && !fs::is_empty(folder.out()))  // before reading every photo
-    throw Error(folder.out() + " exists and is not empty: choose another --out or remove it");
+  folder.RefuseNonEmptyOut();  // before reading every photo
   LoadPhotos(o);
   folder.Begin();
 }
