@@ -74,6 +74,7 @@ TEST(Config, ErrorsNameFileLineAndKey) {
   EXPECT_EQ(ErrorOf("", {"train.epochs=0"}), "--set train.epochs=0: train.epochs must be >= 1");
   EXPECT_EQ(ErrorOf("train:\n  precision: float16\n"),
             "c.yaml:2: train.precision must be float32, bfloat16 or auto, not 'float16'");
+  EXPECT_EQ(ErrorOf("", {"train.select=best"}), "--set train.select=best: train.select must be val or last, not 'best'");
   EXPECT_EQ(ErrorOf("", {"train"}), "--set train: expected key=value");
   EXPECT_EQ(ErrorOf("", {"train=3"}), "--set train=3: 'train' is a section");
   EXPECT_EQ(ErrorOf("", {"scenes.textures=[{a: 1}]"}),

@@ -56,6 +56,7 @@ TEST(Defaults, GraspConfigIsTheStructs) {
   EXPECT_FIELD(r, train.loader_workers);
   EXPECT_FIELD(r, train.log_every);
   EXPECT_FIELD(r, train.checkpoint_every);
+  EXPECT_FIELD(r, train.select);
   EXPECT_FIELD(r, train.init);
   EXPECT_FIELD(r, train.precision);
   EXPECT_FIELD(r, loss);

@@ -36,6 +36,7 @@ class ToyTask : public TrainTask {
     return true;
   }
   nlohmann::json Validate() override {
+    if (scores_.empty()) return {{"val_loss", nullptr}};  // as a task without a validation split
     const double s = scores_.at(std::min<size_t>(validated_++, scores_.size() - 1));
     return {{"val_loss", -s}, {"score", s}};
   }
@@ -68,6 +69,29 @@ TEST(Hooks, CheckpointsKeepTheBestScoreAndTheLastState) {
   EXPECT_EQ(SavedStep(dir / "checkpoints/best.pt"), 6);
   EXPECT_DOUBLE_EQ(OpenCheckpoint(dir / "checkpoints/best.pt").meta.best_score, 0.5);
   EXPECT_EQ(CheckpointConfig(dir / "checkpoints/last.pt"), "seed: 0\n");
+}
+
+TEST(Hooks, BestIsTheLastEpochWithoutValidationOrWhenSelectIsLast) {
+  {
+    test::TempDir dir;
+    ToyTask task(3, {});  // no validation split: nothing to choose by
+    torch::optim::SGD sgd(task.model()->parameters(), 0.01);
+    Trainer t(task, sgd, 3, 0);
+    t.AddHook(MakeMetricsHook(dir.path()));
+    t.AddHook(MakeCheckpointHook(dir.path(), "", 0));
+    t.AddHook(MakePlotHook(dir.path()));  // a null val_loss is no point on the plot (it threw)
+    t.Train();
+    EXPECT_EQ(SavedStep(dir / "checkpoints/best.pt"), 9);  // not epoch 1's weights
+    EXPECT_FALSE(cv::imread(dir / "loss.png").empty());
+  }
+  test::TempDir dir;
+  ToyTask task(3, {0.2, 0.5, 0.4});  // validation would pick epoch 2
+  torch::optim::SGD sgd(task.model()->parameters(), 0.01);
+  Trainer t(task, sgd, 3, 0);
+  t.AddHook(MakeCheckpointHook(dir.path(), "", 0, "last"));
+  t.Train();
+  EXPECT_EQ(SavedStep(dir / "checkpoints/best.pt"), 9);
+  EXPECT_DOUBLE_EQ(OpenCheckpoint(dir / "checkpoints/best.pt").meta.best_score, 0.5);  // still tracked
 }
 
 TEST(Hooks, CheckpointEveryStepsAndAtAnEarlyStop) {

@@ -45,6 +45,9 @@ train:
   loader_workers: 1         # threads cutting crops ahead of the optimiser
   log_every: 10             # steps between metrics.jsonl lines and progress updates
   checkpoint_every: 0       # steps between checkpoints/last.pt besides each epoch end (0: off)
+  select: val               # the epoch checkpoints/best.pt (the weights a run folder stands for) holds:
+                            # val (the best validation score; the last epoch if there is no
+                            # validation split) | last (the last epoch, whatever validation says)
   precision: float32        # float32 | bfloat16 | auto: convolutions and matrix products of the training
                             # forward in bfloat16 (CPU autocast; weights, optimiser, batch norm and
                             # loss stay float32; evaluation float32); fast on AVX-512 BF16 CPUs only,

@@ -20,6 +20,7 @@ std::string TrainOptions::Validate() const {
   if (loader_workers < 1) return "train.loader_workers must be >= 1";
   if (log_every < 1) return "train.log_every must be >= 1";
   if (checkpoint_every < 0) return "train.checkpoint_every must be >= 0";
+  if (select != "val" && select != "last") return "train.select must be val or last, not '" + select + "'";
   if (!(collective_timeout_s > 0)) return "train.collective_timeout_s must be > 0";
   return "";
 }
@@ -45,6 +46,7 @@ TrainOptions ReadTrainOptions(const Config& c) {
   t.loader_workers = c.Get<int>("train.loader_workers");
   t.log_every = c.Get<int>("train.log_every");
   t.checkpoint_every = c.Get<int64_t>("train.checkpoint_every");
+  t.select = c.Get<std::string>("train.select");
   t.collective_timeout_s = c.Get<double>("train.collective_timeout_s");
   t.init = c.Get<std::string>("train.init");
   const std::string precision = c.Get<std::string>("train.precision");

@@ -23,6 +23,7 @@ struct TrainOptions {
   int loader_workers = 1;
   int log_every = 10;
   int64_t checkpoint_every = 0;
+  std::string select = "val";  // checkpoints/best.pt: val (the best validation score) | last (the last epoch)
   double collective_timeout_s = 300;  // data-parallel: meeting and every collective
   Precision precision = Precision::kFloat32;  // the training forward's (models/precision.h)
   std::string init = "";  // start from these weights (a .pt or a run folder of the same model); "": fresh

@@ -118,7 +118,7 @@ class GraspTask : public TrainTask {
   }
   double LastDataWaitSeconds() const override { return prefetch_ ? prefetch_->LastWaitSeconds() : 0; }
   nlohmann::json Validate() override {
-    if (val_index_.empty()) return {{"val_loss", nullptr}, {"score", 0.0}};
+    if (val_index_.empty()) return {{"val_loss", nullptr}};  // no score: best.pt follows the last epoch
     const int side = cfg_.crop.out_size;
     const GraspForward forward = [this, side](const float* nhwc, int n) {  // the module as it is, eval mode
       torch::InferenceMode guard;

@@ -24,19 +24,21 @@ double Lr(Trainer& t) { return t.optimizer().param_groups().at(0).options().get_
 
 class CheckpointHook : public Hook {
  public:
-  CheckpointHook(std::string dir, std::string config, int64_t every)
-      : dir_(std::move(dir)), config_(std::move(config)), every_(every) {}
+  CheckpointHook(std::string dir, std::string config, int64_t every, bool keep_last)
+      : dir_(std::move(dir)), config_(std::move(config)), every_(every), keep_last_(keep_last) {}
 
   void AfterStep(Trainer& t) override {
     if (every_ > 0 && t.state().step % every_ == 0) Save(t, "last.pt");
   }
   void AfterEpoch(Trainer& t) override {
     TrainState& s = t.state();
-    const double score = s.val.value("score", -s.val.value("val_loss", 0.0));
-    const bool improved = score > s.best_score;
+    // No score: no validation split, so nothing to choose by (best.pt once held epoch 1 then).
+    const bool scored = s.val.contains("score") && s.val["score"].is_number();
+    const double score = scored ? s.val["score"].get<double>() : 0.0;
+    const bool improved = scored && score > s.best_score;
     if (improved) s.best_score = score;
     Save(t, "last.pt");
-    if (improved) Save(t, "best.pt");
+    if (improved || keep_last_ || !scored) Save(t, "best.pt");
   }
   void AfterTrain(Trainer& t) override {
     if (t.state().stopped_early) Save(t, "last.pt");
@@ -50,6 +52,7 @@ class CheckpointHook : public Hook {
   }
   std::string dir_, config_;
   int64_t every_;
+  bool keep_last_;
 };
 
 class MetricsHook : public Hook {
@@ -120,7 +123,7 @@ class PlotHook : public Hook {
         ema = std::isnan(ema) ? l : ema + (l - ema) / 20;
         smooth.x.push_back(step);
         smooth.y.push_back(ema);
-      } else if (j.contains("val") && j["val"].contains("val_loss")) {
+      } else if (j.contains("val") && j["val"].contains("val_loss") && j["val"]["val_loss"].is_number()) {
         val.x.push_back(step);
         val.y.push_back(j["val"]["val_loss"].get<double>());
       }
@@ -207,8 +210,8 @@ class ProgressHook : public Hook {
 }  // namespace
 
 std::unique_ptr<Hook> MakeCheckpointHook(const std::string& run_dir, const std::string& config,
-                                         int64_t every) {
-  return std::make_unique<CheckpointHook>(run_dir, config, every);
+                                         int64_t every, const std::string& select) {
+  return std::make_unique<CheckpointHook>(run_dir, config, every, select == "last");
 }
 std::unique_ptr<Hook> MakeMetricsHook(const std::string& run_dir) {
   return std::make_unique<MetricsHook>(run_dir);

@@ -10,9 +10,11 @@
 namespace graspvs {
 
 // checkpoints/last.pt at each epoch end, every `every` steps (0: off) and when the run stops;
-// checkpoints/best.pt when the validation score improves (or, if no epoch finished, at stop).
+// checkpoints/best.pt at each epoch end whose validation score improves, or at every epoch end
+// when `select` is "last" or the task has no validation split (its Validate() gives no "score");
+// if no epoch finished, at stop.
 std::unique_ptr<Hook> MakeCheckpointHook(const std::string& run_dir, const std::string& config_yaml,
-                                         int64_t every);
+                                         int64_t every, const std::string& select = "val");
 // metrics.jsonl: one line per step ({"kind": "step", ...}) and per epoch ({"kind": "epoch", ...}).
 // On resume, lines past the checkpoint are dropped first so the log matches the run.
 std::unique_ptr<Hook> MakeMetricsHook(const std::string& run_dir);

@@ -149,7 +149,7 @@ TrainState RunTrainer(TrainTask& task, torch::optim::Optimizer& optimizer, const
     spdlog::info("data-parallel: rank {} of {} processes, global batch {} ({} a process)", dp->rank(), dp->world_size(),
                  t.batch_size, (t.batch_size + dp->world_size() - 1) / dp->world_size());
   if (writer) trainer.AddHook(MakeMetricsHook(run_dir));
-  if (writer) trainer.AddHook(MakeCheckpointHook(run_dir, cfg.Dump(), t.checkpoint_every));
+  if (writer) trainer.AddHook(MakeCheckpointHook(run_dir, cfg.Dump(), t.checkpoint_every, t.select));
   trainer.AddHook(MakeLrScheduleHook(o.lr, o.lr_schedule));  // after the metrics: they log the rate used
   if (writer) trainer.AddHook(MakePlotHook(run_dir));
   if (writer) trainer.AddHook(MakeProgressHook(t.log_every));

@@ -23,7 +23,7 @@ class TrainTask {
   // Forward on the next batch in train mode: the loss and the batch size; false at epoch end.
   virtual bool NextLoss(torch::Tensor* loss, int* batch_size) = 0;
   // Metrics on the validation split (eval mode). Must hold "val_loss"; "score" (higher is
-  // better) selects checkpoints/best.pt.
+  // better) selects checkpoints/best.pt. Without a validation split: no "score".
   virtual nlohmann::json Validate() = 0;
   // Seconds the last NextLoss() waited for data (0 if the loader kept ahead).
   virtual double LastDataWaitSeconds() const { return 0; }

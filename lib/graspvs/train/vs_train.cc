@@ -66,7 +66,7 @@ class VsTask : public TrainTask {
   // Filling a batch is a copy and a few poses: done inline, and reported as the data wait.
   double LastDataWaitSeconds() const override { return wait_; }
   nlohmann::json Validate() override {
-    if (data_.splits.val.empty()) return {{"val_loss", nullptr}, {"score", 0.0}};
+    if (data_.splits.val.empty()) return {{"val_loss", nullptr}};  // no score: best.pt follows the last epoch
     // The module as it is (eval mode), its outputs in SI units as any VsPredictor's.
     const VsForward forward = [this](const VsBatch& b) {
       torch::InferenceMode guard;
