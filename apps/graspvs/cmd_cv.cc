@@ -24,7 +24,8 @@ void RegisterCv(CLI::App& root) {
   cmd->add_option("--out", out, "a new cv folder");
   cmd->add_option("--resume", resume, "continue the cv in this folder (scored folds are kept)");
   cmd->add_option("--rescore", rescore,
-                  "score a finished cv's fold models again into --out, under --set predict.* (nothing trains); "
+                  "score a finished cv's fold models again into --out, under --set predict.* (nothing trains; "
+                  "--set train.select=last: each fold's last epoch instead of its best.pt); "
                   "several cv folders on the same folds (--rescore A --rescore B): each fold's models as an ensemble");
   cmd->add_flag("--json", json, "print one JSON object");
   cmd->callback([] {

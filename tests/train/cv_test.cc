@@ -131,6 +131,21 @@ TEST_F(Cv, RescoreScoresTheSameModelsUnderOtherTestTimeViews) {
   EXPECT_THROW(RescoreCrossValidation({t / "cv"}, {}, t / "y"), Error);
 }
 
+// train.select=last in a rescore: each fold's last epoch, as if its run had been trained with
+// train.select=last (with one thread the same weights: the selection changes no step).
+TEST_F(Cv, RescoreWithSelectLastScoresEachFoldsLastEpoch) {
+  test::TempDir t;
+  const Config two_epochs = Tiny().With({"train.max_steps=0", "train.epochs=2"});
+  CrossValidate(two_epochs, CvOptions{2, "ow", ""}, t / "val");
+  const nlohmann::json last = CrossValidate(two_epochs.With({"train.select=last"}),
+                                            CvOptions{2, "ow", t / "val/folds.json"}, t / "last");
+  const nlohmann::json r = RescoreCrossValidation({t / "val"}, {"train.select=last"}, t / "r");
+  EXPECT_EQ(Read(t / "r/fold_1/score.json")["model"], t / "val/fold_1/checkpoints/last.pt");
+  EXPECT_EQ(r["correct"], last["correct"]);
+  for (const std::string f : {"/fold_0", "/fold_1"})
+    EXPECT_EQ(Read(t / "r" + f + "/score.json")["per_image"], Read(t / "last" + f + "/score.json")["per_image"]) << f;
+}
+
 // Several cv runs on the same folds: each fold scored by the ensemble of their fold models.
 TEST_F(Cv, RescoreOfSeveralRunsScoresEachFoldByTheirEnsemble) {
   test::TempDir t;

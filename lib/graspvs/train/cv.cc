@@ -64,7 +64,13 @@ nlohmann::json RunFold(const Config& cfg, const GraspTrainConfig& g, const Corne
       const nlohmann::json before = ReadJsonFile(model_dir + "/score.json");
       train_seconds += before["train_seconds"].get<double>();
       steps += before.value("steps", 0);
-      model_dirs.push_back(model_dir);
+      if (g.train.select == "last") {  // the fold's last epoch, whatever its run's validation chose
+        const std::vector<std::string> members = EnsembleMembers(model_dir);
+        for (const std::string& m : members.empty() ? std::vector<std::string>{model_dir} : members)
+          model_dirs.push_back(m + "/checkpoints/last.pt");
+      } else {
+        model_dirs.push_back(model_dir);
+      }
     }
     fs::create_directories(dir);
     return ScoreFold(g, ds, cache, folds, k, model_dirs, score_path,
@@ -256,9 +262,10 @@ nlohmann::json RescoreCrossValidation(const std::vector<std::string>& from, cons
       throw Error(f + ": not a cv folder (no folds.json and config.yaml)");
   for (const std::string& o : overrides) {
     const std::string key = o.substr(0, o.find('='));
-    if (key.rfind("predict.", 0) != 0 && key != "eval.max_angle_deg" && key != "eval.min_jaccard")
+    if (key.rfind("predict.", 0) != 0 && key != "eval.max_angle_deg" && key != "eval.min_jaccard" &&
+        key != "train.select")
       throw OptionError("--set " + o + ": a rescore changes only how the trained models are scored "
-                        "(predict.*, eval.max_angle_deg, eval.min_jaccard); train again for " + key);
+                        "(predict.*, eval.max_angle_deg, eval.min_jaccard, train.select); train again for " + key);
   }
   if (fs::exists(out) && !fs::is_empty(out))
     throw Error(out + " is not empty: choose another --out");
