@@ -54,7 +54,10 @@ void RegisterTrain(CLI::App& root) {
     else
       std::cout << "run " << result["run"].get<std::string>() << ": " << result["steps"]
                 << " steps in " << static_cast<int>(result["seconds"].get<double>())
-                << " s; validation " << result["val"].dump() << "\n";
+                << " s; validation "
+                << (result["val"].is_object() && result["val"].contains("score") ? result["val"].dump()
+                                                                                   : std::string("none"))
+                << "\n";
   });
 }
 
