@@ -8,11 +8,11 @@
 # colour-jittered each epoch, the angle as (cos 2t, sin 2t), a cosine learning rate; 32 epochs of
 # the quick config's crop grid, the forward in bfloat16 where the CPU has AVX-512 BF16 and in
 # float32 elsewhere (train.precision auto: emulated bfloat16 would take hours); one view of the
-# whole image. Three models (seeds 0, 1, 2) whose outputs are averaged, each trained on every
-# image and kept at its last epoch: picking the epoch on a one-object validation split cost 3.3
-# images of 85 (docs/training.md, "The last epoch"). Its accuracy on new objects is the
-# cross-validation's (83.5 % object-wise). About 14 minutes on 1 core with AVX-512 BF16; about
-# 47 on 2 cores of a CPU without it (float32).
+# whole image. Trained on every image and kept at its last epoch: picking the epoch on a
+# one-object validation split cost 3.3 images of 85 (docs/training.md, "The last epoch"); an
+# ensemble of three such models gained nothing (train.ensemble). Its accuracy on new objects is
+# the cross-validation's (84 % object-wise). About 5 minutes on 1 core with AVX-512 BF16, 16 on
+# 2 cores of a CPU without it (float32).
 #
 #   build/graspvs train --config configs/grasp_sample.yaml --out runs/grasp_sample
 #   build/graspvs cv --config configs/grasp_sample.yaml --folds 5 --out runs/cv/fcn
@@ -36,7 +36,6 @@ train:
   hypothesis_assign: cell
   hypothesis_score_weight: 1
   select: last              # checkpoints/best.pt: the last epoch (no validation split to pick by)
-  ensemble: 3               # three seeds on the same images, their outputs averaged
 augment:
   rotation_deg: 180
   scale_min: 0.85
