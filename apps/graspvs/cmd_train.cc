@@ -5,6 +5,7 @@
 #include "graspvs/config/config.h"
 #include "graspvs/train/grasp_train.h"
 #include "graspvs/train/launch.h"
+#include "graspvs/train/val_score.h"
 #include "graspvs/config/vs_config.h"
 #include "graspvs/train/vs_train.h"
 
@@ -55,8 +56,7 @@ void RegisterTrain(CLI::App& root) {
       std::cout << "run " << result["run"].get<std::string>() << ": " << result["steps"]
                 << " steps in " << static_cast<int>(result["seconds"].get<double>())
                 << " s; validation "
-                << (result["val"].is_object() && result["val"].contains("score") ? result["val"].dump()
-                                                                                   : std::string("none"))
+                << (HasValidationScore(result["val"]) ? result["val"].dump() : std::string("none"))
                 << "\n";
   });
 }

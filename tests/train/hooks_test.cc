@@ -92,6 +92,15 @@ TEST(Hooks, BestIsTheLastEpochWithoutValidationOrWhenSelectIsLast) {
   t.Train();
   EXPECT_EQ(SavedStep(dir / "checkpoints/best.pt"), 9);
   EXPECT_DOUBLE_EQ(OpenCheckpoint(dir / "checkpoints/best.pt").meta.best_score, 0.5);  // still tracked
+  EXPECT_EQ(test::Slurp(dir / "checkpoints/best.pt"), test::Slurp(dir / "checkpoints/last.pt"));
+}
+
+TEST(Hooks, AValidationScoreIsANumberUnderScore) {
+  EXPECT_TRUE(HasValidationScore({{"val_loss", 0.1}, {"score", 0.5}}));
+  EXPECT_FALSE(HasValidationScore({{"val_loss", nullptr}}));  // no validation split
+  EXPECT_FALSE(HasValidationScore({{"score", nullptr}}));
+  EXPECT_FALSE(HasValidationScore({{"score", "0.5"}}));
+  EXPECT_FALSE(HasValidationScore(nullptr));
 }
 
 TEST(Hooks, CheckpointEveryStepsAndAtAnEarlyStop) {

@@ -9,6 +9,7 @@
 #include <fstream>
 
 #include "graspvs/common/error.h"
+#include "graspvs/common/files.h"
 #include "graspvs/common/progress.h"
 #include "graspvs/viz/overlay.h"
 #include "graspvs/viz/plot.h"
@@ -33,12 +34,16 @@ class CheckpointHook : public Hook {
   void AfterEpoch(Trainer& t) override {
     TrainState& s = t.state();
     // No score: no validation split, so nothing to choose by (best.pt once held epoch 1 then).
-    const bool scored = s.val.contains("score") && s.val["score"].is_number();
+    const bool scored = HasValidationScore(s.val);
     const double score = scored ? s.val["score"].get<double>() : 0.0;
     const bool improved = scored && score > s.best_score;
     if (improved) s.best_score = score;
     Save(t, "last.pt");
-    if (improved || keep_last_ || !scored) Save(t, "best.pt");
+    // The same state as last.pt: copy its bytes rather than serialise the model again.
+    if (improved || keep_last_ || !scored)
+      WriteAtomically(Path("best.pt"), [&](const std::string& tmp) {
+        fs::copy_file(Path("last.pt"), tmp, fs::copy_options::overwrite_existing);
+      });
   }
   void AfterTrain(Trainer& t) override {
     if (t.state().stopped_early) Save(t, "last.pt");

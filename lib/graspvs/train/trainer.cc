@@ -9,6 +9,10 @@
 
 namespace graspvs {
 
+bool HasValidationScore(const nlohmann::json& val) {
+  return val.is_object() && val.contains("score") && val["score"].is_number();
+}
+
 Trainer::Trainer(TrainTask& task, torch::optim::Optimizer& optimizer, int epochs,
                  int64_t max_steps)
     : task_(task), optimizer_(optimizer) {

@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "graspvs/train/val_score.h"
+
 namespace graspvs {
 
 class TrainTask {
@@ -23,7 +25,8 @@ class TrainTask {
   // Forward on the next batch in train mode: the loss and the batch size; false at epoch end.
   virtual bool NextLoss(torch::Tensor* loss, int* batch_size) = 0;
   // Metrics on the validation split (eval mode). Must hold "val_loss"; "score" (higher is
-  // better) selects checkpoints/best.pt. Without a validation split: no "score".
+  // better) selects checkpoints/best.pt. Without a validation split: no "score"
+  // (HasValidationScore).
   virtual nlohmann::json Validate() = 0;
   // Seconds the last NextLoss() waited for data (0 if the loader kept ahead).
   virtual double LastDataWaitSeconds() const { return 0; }
