@@ -278,6 +278,40 @@ TEST(VsMake, ReliefScenesKeepTheirHeightAndRenderAsSaved) {
   }
 }
 
+TEST(VsMake, OrbitsTurnAboutWhatTheReferenceLooksAt) {
+  test::TempDir tmp;
+  const std::vector<std::string> keys = {"poses.high_sd=0 0 0 0 0 0", "poses.mid_sd=0 0 0 0 0 0",
+                                         "poses.low_sd=0 0 0 0 0 0", "poses.high_orbit_deg=5"};
+  MakeVsDataset(ReadVsMakeOptions(SmallMakeConfig(tmp).With(keys)), tmp / "vs");
+  const VsDataset ds = LoadVsDataset(tmp / "vs");
+  for (const VsScene& sc : ds.scenes) {
+    const Pose6& ref = sc.manifest.reference;
+    Eigen::Vector3d pivot;
+    ASSERT_TRUE(ViewedTablePoint(ref, &pivot));
+    double max_turn_deg = 0;
+    for (const VsView& v : sc.views) {
+      if (v.set != PoseSet::kHigh) {
+        EXPECT_EQ(v.pose, ref) << sc.name << " view " << v.n;  // no sd, no orbit: the reference
+        continue;
+      }
+      Eigen::Vector2d px;  // the viewed point stays at the principal point ...
+      ASSERT_TRUE(Project(sc.manifest.camera, v.pose, pivot, &px));
+      EXPECT_LT((px - Eigen::Vector2d(320, 180)).norm(), 1e-3) << sc.name << " view " << v.n;
+      // ... while the camera moved and turned
+      const Eigen::Isometry3d dHc = RelativePose(PoseToMatrix(ref), PoseToMatrix(v.pose));
+      const double turn_deg = ThetaU(dHc.linear()).norm() * 180 / M_PI;
+      // (to the precision of Labels.txt) at the reference's range from that point
+      const double range = (PoseToMatrix(ref).translation() - pivot).norm();
+      EXPECT_NEAR((PoseToMatrix(v.pose).translation() - pivot).norm(), range, 1e-5) << sc.name << " view " << v.n;
+      EXPECT_NEAR(dHc.translation().norm(), 2 * range * std::sin(turn_deg * M_PI / 360),
+                  2e-3 * dHc.translation().norm() + 1e-5)
+          << sc.name << " view " << v.n;  // about the chord of the arc: it moved as far as it turned
+      max_turn_deg = std::max(max_turn_deg, turn_deg);
+    }
+    EXPECT_GT(max_turn_deg, 2) << sc.name;
+  }
+}
+
 TEST(VsMake, CountsSpreadOverScenes) {
   VsMakeOptions o;
   o.scenes.resize(3);
@@ -300,6 +334,8 @@ TEST(VsMake, ValidateNamesTheKey) {
       {[](VsMakeOptions& m) { m.camera.fx = 0; }, "camera.fx"},
       {[](VsMakeOptions& m) { m.poses.count[1] = -1; }, "poses.mid"},
       {[](VsMakeOptions& m) { m.poses.sd[2][4] = -1; }, "poses.low_sd"},
+      {[](VsMakeOptions& m) { m.poses.orbit_deg[0] = -1; }, "poses.high_orbit_deg"},
+      {[](VsMakeOptions& m) { m.poses.orbit_deg[1] = 45; }, "poses.mid_orbit_deg"},
       {[](VsMakeOptions& m) { m.poses.count = {1, 1, 1}; }, "poses.low"},  // 3 views for 2 scenes
       {[](VsMakeOptions& m) { m.photo.noise_sd = -1; }, "photometric.noise_sd"},
       {[](VsMakeOptions& m) { m.vary.copies = 0; }, "scenes.copies"},

@@ -122,6 +122,36 @@ TEST(Pose, ApplyingTheLabelConvergesToTheDesiredPose) {
   }
 }
 
+TEST(Pose, AnOrbitKeepsTheViewedPointWhereTheCameraSeesIt) {
+  // Straight down from 0.5 m: a turn of 10 deg about the camera's y axis swings it to -x.
+  Eigen::Vector3d p;
+  ASSERT_TRUE(ViewedTablePoint({0.1, 0.2, 0.5, 180, 0, 0}, &p));
+  EXPECT_LT((p - Eigen::Vector3d(0.1, 0.2, 0)).norm(), 1e-12);
+  EXPECT_FALSE(ViewedTablePoint({0.1, 0.2, 0.5, 0, 0, 0}, &p));  // looking up
+  EXPECT_FALSE(ViewedTablePoint({0.1, 0.2, -0.5, 180, 0, 0}, &p));  // under the table
+  const Pose6 o = OrbitAbout({0, 0, 0.5, 180, 0, 0}, Eigen::Vector3d::Zero(), 0, 10);
+  EXPECT_NEAR(o[0], -0.5 * std::sin(10 * kPi / 180), 1e-12);
+  EXPECT_NEAR(o[1], 0, 1e-12);
+  EXPECT_NEAR(o[2], 0.5 * std::cos(10 * kPi / 180), 1e-12);
+  std::mt19937 gen(7);
+  std::normal_distribution<double> n(0, 6);
+  for (int trial = 0; trial < 50; ++trial) {
+    const Pose6 c = RandomPose(gen, 0.08, 5);
+    Eigen::Vector3d pivot;
+    ASSERT_TRUE(ViewedTablePoint(c, &pivot));
+    const double ax = n(gen), ay = n(gen);
+    const Pose6 turned = OrbitAbout(c, pivot, ax, ay);
+    const auto oHc = PoseToMatrix(c), oHt = PoseToMatrix(turned);
+    // The pivot keeps its camera coordinates (on the optical axis, at the same depth) ...
+    EXPECT_LT((oHt.inverse() * pivot - oHc.inverse() * pivot).norm(), 1e-12) << trial;
+    // ... and the camera turned by Rx(ax) Ry(ay) in its own frame.
+    const Eigen::Matrix3d Rc = (Eigen::AngleAxisd(ax * kPi / 180, Eigen::Vector3d::UnitX()) *
+                                Eigen::AngleAxisd(ay * kPi / 180, Eigen::Vector3d::UnitY()))
+                                   .toRotationMatrix();
+    EXPECT_LT((oHc.linear().transpose() * oHt.linear() - Rc).norm(), 1e-12) << trial;
+  }
+}
+
 TEST(Pose, ParsePose) {
   const Pose6 q = ParsePose("0.288 0.344 0.532 175.8 -5.5 90", "--desired");
   EXPECT_DOUBLE_EQ(q[0], 0.288);

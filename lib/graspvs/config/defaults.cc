@@ -137,6 +137,9 @@ poses:                      # camera poses ~ N(reference, sd) per axis; the pape
   high_sd: "0.080 0.080 0.080 5 5 5"  # x y z (m) alpha beta gamma (deg)
   mid_sd: "0.030 0.030 0.030 2 2 2"
   low_sd: "0.010 0.010 0.005 1 1 1"
+  high_orbit_deg: 0         # per set, sd of a turn about the viewed point after the sd draw (deg;
+  mid_orbit_deg: 0          # 0: the paper's sets): a move and a turn that shift the view alike
+  low_orbit_deg: 0
 photometric:                # capture variation, seeded per view
   brightness_sd: 0.08       # global gain ~ N(1, sd)
   offset_sd: 6              # global offset, grey levels

@@ -69,6 +69,7 @@ VsMakeOptions ReadVsMakeOptions(const Config& c) {
     const std::string count_key = std::string("poses.") + names[k];
     m.poses.count[k] = c.Get<int>(count_key);
     m.poses.sd[k] = ReadPoseKey(c, count_key + "_sd");
+    m.poses.orbit_deg[k] = c.Get<double>(count_key + "_orbit_deg");
   }
   m.photo = ReadPhotometricOptions(c);
   SceneVariation& v = m.vary;

@@ -88,6 +88,8 @@ std::string VsMakeOptions::Validate() const {
     if (poses.count[k] < 0) return std::string("poses.") + names[k] + " must be >= 0";
     for (double v : poses.sd[k])
       if (!(v >= 0)) return std::string("poses.") + names[k] + "_sd standard deviations must be >= 0";
+    if (!(poses.orbit_deg[k] >= 0 && poses.orbit_deg[k] <= 30))
+      return std::string("poses.") + names[k] + "_orbit_deg must be in [0, 30]";
   }
   if (const std::string why = vary.Validate(); !why.empty()) return why;
   const double lowest = vary.height_max > 0 ? vary.height_min : poses.reference[2];
@@ -158,6 +160,9 @@ nlohmann::json RenderScene(const VsMakeOptions& o, const VariedScene& varied, in
   m.relief_m = scene.relief_m;
   m.seed = o.seed;
   ViewRange* ranges[3] = {&m.high, &m.mid, &m.low};
+  Eigen::Vector3d pivot = Eigen::Vector3d::Zero();  // what the reference camera looks at
+  if (!ViewedTablePoint(reference, &pivot) && o.poses.orbit_deg != std::array<double, 3>{0, 0, 0})
+    throw OptionError(spec.path + ": poses.*_orbit_deg: the reference camera does not look at the table");
   int dropped = 0;
   std::string preview;
   for (int k = 0; k < 3; ++k) {
@@ -171,6 +176,10 @@ nlohmann::json RenderScene(const VsMakeOptions& o, const VariedScene& varied, in
           throw OptionError(spec.path + ": 1000 poses in a row miss the object; lower poses." + ToString(v.set) +
                             "_sd or scenes.min_visible");
         for (int a = 0; a < 6; ++a) v.pose[a] = reference[a] + o.poses.sd[k][a] * rng.Normal();
+        if (o.poses.orbit_deg[k] > 0) {  // (no draw at 0: the paper's sets stay as they were)
+          const double ax = o.poses.orbit_deg[k] * rng.Normal(), ay = o.poses.orbit_deg[k] * rng.Normal();
+          v.pose = OrbitAbout(v.pose, pivot, ax, ay);
+        }
         if (VisibleObjectFraction(scene, o.camera, v.pose) >= o.min_visible) break;
         ++dropped;  // the authors too kept only the views that show the object
       }

@@ -27,6 +27,10 @@ struct PoseSets {
   Pose6 reference{0.288, 0.344, 0.532, 175.8, -5.5, 90.0};
   std::array<Pose6, 3> sd{{{0.080, 0.080, 0.080, 5, 5, 5}, {0.030, 0.030, 0.030, 2, 2, 2}, {0.010, 0.010, 0.005, 1, 1, 1}}};
   std::array<int, 3> count{1992, 1890, 1680};  // views per set over all scenes
+  // Per set, the sd (deg) of a turn about the point the reference camera looks at, after the
+  // per-axis draw: the sideways move and the turn that shift the image alike, paired as an
+  // orbit, so that the pairs teach what else tells them apart (perspective). 0: the paper's.
+  std::array<double, 3> orbit_deg{0, 0, 0};
 };
 
 struct VsMakeOptions {

@@ -112,4 +112,25 @@ Eigen::Isometry3d ExpSE3(const Twist& xi) {
   return H;
 }
 
+Pose6 OrbitAbout(const Pose6& p, const Eigen::Vector3d& pivot, double ax_deg, double ay_deg) {
+  const Eigen::Isometry3d oHc = PoseToMatrix(p);
+  const double k = M_PI / 180;
+  // The turn in the camera's frame, the pivot as its centre: oHc' = T(pivot) Rw T(-pivot) oHc.
+  const Eigen::Matrix3d Rc =
+      (Eigen::AngleAxisd(ax_deg * k, Eigen::Vector3d::UnitX()) * Eigen::AngleAxisd(ay_deg * k, Eigen::Vector3d::UnitY()))
+          .toRotationMatrix();
+  Eigen::Isometry3d turn = Eigen::Isometry3d::Identity();
+  turn.linear() = oHc.linear() * Rc * oHc.linear().transpose();
+  turn.translation() = pivot - turn.linear() * pivot;
+  return MatrixToPose(turn * oHc);
+}
+
+bool ViewedTablePoint(const Pose6& p, Eigen::Vector3d* point) {
+  const Eigen::Isometry3d oHc = PoseToMatrix(p);
+  const Eigen::Vector3d axis = oHc.linear().col(2), c = oHc.translation();
+  if (!(axis.z() < -1e-9) || !(c.z() > 0)) return false;
+  *point = c - (c.z() / axis.z()) * axis;
+  return true;
+}
+
 }  // namespace graspvs

@@ -39,4 +39,13 @@ Twist VelocityLabel(const Eigen::Isometry3d& dHc, double lambda = 1.0);
 // The SE(3) exponential of a twist in the moving frame: oHc * ExpSE3(v * dt) moves the camera.
 Eigen::Isometry3d ExpSE3(const Twist& xi);
 
+// The camera at `p` turned about the base-frame point `pivot` by `ax_deg` then `ay_deg` about
+// its own x and y axes (an orbit): the pivot keeps its camera-frame coordinates, so a viewed
+// point stays where the image shows it while the camera moves and turns.
+Pose6 OrbitAbout(const Pose6& p, const Eigen::Vector3d& pivot, double ax_deg, double ay_deg);
+
+// Where the optical axis of the camera at `p` meets the table plane z = 0; false when it points
+// away from the table.
+bool ViewedTablePoint(const Pose6& p, Eigen::Vector3d* point);
+
 }  // namespace graspvs
