@@ -14,6 +14,7 @@ add_library(graspvs_core
   graspvs/common/partial_folder.cc
   graspvs/common/progress.cc
   graspvs/common/yaml_keys.cc
+  graspvs/common/stats.cc
   graspvs/geometry/rectangle.cc
   graspvs/geometry/pose.cc
   graspvs/geometry/camera.cc
@@ -42,7 +43,6 @@ add_library(graspvs_core
   graspvs/config/vs_config.cc
   graspvs/viz/overlay.cc
   graspvs/viz/plot.cc
-  graspvs/eval/stats.cc
   graspvs/sim/servo.cc
   graspvs/sim/servo_report.cc
   graspvs/sim/sim_config.cc

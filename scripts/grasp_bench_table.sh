@@ -29,16 +29,14 @@ for spec in "$@"; do
     --grasp-checkpoint "$grasp" --out "$out/$name" --json > "$out/$name.json"
 done
 /usr/bin/python3 - "$out" "${names[@]}" <<'PY'
-import csv, json, statistics, sys
+import json, sys
 out = sys.argv[1]
 print(f"{out}:")
-print(f"{'controller':16} {'successes':>10} {'rate':>7} {'grasp fail':>11} {'VS fail':>8} {'median mm':>10} {'median px':>10}")
+print(f"{'controller':16} {'successes':>10} {'rate':>7} {'grasp fail':>11} {'VS fail':>8} {'met stop':>9} {'median mm':>10} {'median px':>10}")
 for n in sys.argv[2:]:
     j = json.load(open(f"{out}/{n}.json"))
-    rows = list(csv.DictReader(open(f"{out}/{n}/attempts.csv")))
-    mm = statistics.median((float(r["x_mm"])**2 + float(r["y_mm"])**2 + float(r["z_mm"])**2) ** 0.5 for r in rows)
-    px = statistics.median(float(r["image_px"]) for r in rows)
+    f = j["final"]  # grasp-bench's own medians over every attempt
     print(f"{n:16} {j['successes']:>7}/{j['attempts']:<2} {100 * j['success_rate']:>6.1f}% {j['failures']['grasp']:>11} "
-          f"{j['failures']['vs']:>8} {mm:>10.1f} {px:>10.2f}")
+          f"{j['failures']['vs']:>8} {f['met_stop_rule']:>9} {f['median_mm']:>10.1f} {f['median_px']:>10.2f}")
 print("paper (Kinova Gen3, Model 1): 60/70 (85.7 %), 6 grasp and 4 VS failures")
 PY

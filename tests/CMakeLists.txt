@@ -13,6 +13,7 @@ add_executable(graspvs_core_tests
   common/files_test.cc
   common/partial_folder_test.cc
   common/progress_test.cc
+  common/stats_test.cc
   geometry/rectangle_test.cc
   geometry/pose_test.cc
   geometry/camera_test.cc
@@ -38,7 +39,6 @@ add_executable(graspvs_core_tests
   data/grasp_batches_test.cc
   data/shard_test.cc
   train/data_parallel_test.cc
-  eval/stats_test.cc
   serve/window_test.cc
   models/checkpoint_meta_test.cc
   serve/stream_test.cc

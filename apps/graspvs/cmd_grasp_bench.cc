@@ -54,6 +54,11 @@ void RegisterGraspBench(CLI::App& root) {
     std::printf("%s: %d / %d successes (%.1f %%); failures: %d grasp CNN, %d VS (paper, Kinova Gen3: 85.7 %%, 6 grasp, 4 VS)\n",
                 sim.controller.c_str(), r["successes"].get<int>(), r["attempts"].get<int>(),
                 100 * r["success_rate"].get<double>(), r["failures"]["grasp"].get<int>(), r["failures"]["vs"].get<int>());
+    const nlohmann::json& f = r["final"];
+    std::printf("loop ends: %d met the stop rule, %d within %.0f mm; median %.2f mm, %.2f deg, %.2f px, %.0f iterations\n",
+                f["met_stop_rule"].get<int>(), f["within_max_error_mm"].get<int>(), o.max_error_mm,
+                f["median_mm"].get<double>(), f["median_deg"].get<double>(), f["median_px"].get<double>(),
+                f["median_iterations"].get<double>());
   });
 }
 

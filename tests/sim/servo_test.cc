@@ -247,6 +247,17 @@ TEST(GraspBench, PerfectAndWrongDetectors) {
   EXPECT_EQ(r["successes"], 3) << r.dump();
   EXPECT_TRUE(fs::exists(t / "good/attempts.csv"));
   EXPECT_TRUE(fs::exists(t / "good/target_100.png"));
+  // PBVS ends every attempt at the desired pose (within 0.1 mm), under the stop rule.
+  const nlohmann::json& f = r["final"];
+  EXPECT_EQ(f["met_stop_rule"], 3) << f.dump();
+  EXPECT_EQ(f["within_max_error_mm"], 3);
+  EXPECT_GT(f["median_mm"].get<double>(), 0);
+  EXPECT_LT(f["median_mm"].get<double>(), 0.5);
+  EXPECT_LT(f["median_deg"].get<double>(), 0.05);
+  EXPECT_LT(f["median_px"].get<double>(), 0.5);
+  EXPECT_LE(f["median_abs"]["x_mm"].get<double>(), f["median_mm"].get<double>() + 1e-12);
+  EXPECT_GT(f["median_iterations"].get<double>(), 10);
+  EXPECT_LT(f["median_iterations"].get<double>(), sim.servo.max_iterations);
   r = RunGraspBench(sim, o, PbvsController(), detector(60), t / "bad");
   EXPECT_EQ(r["successes"], 0);
   EXPECT_EQ(r["failures"]["grasp"], 3);

@@ -11,7 +11,7 @@
 
 #include "graspvs/data/cornell.h"
 #include "graspvs/data/splits.h"
-#include "graspvs/eval/stats.h"
+#include "graspvs/common/stats.h"
 #include "graspvs/serve/grasp_predictor.h"
 #include "graspvs/serve/runtime.h"
 #include "test_util.h"

@@ -2,15 +2,19 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <vector>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "graspvs/common/error.h"
 #include "graspvs/common/rng.h"
+#include "graspvs/common/stats.h"
 #include "graspvs/data/vs_make.h"
 #include "graspvs/geometry/camera.h"
 #include "graspvs/config/vs_config.h"
@@ -95,6 +99,10 @@ nlohmann::json RunGraspBench(const SimConfig& sim, const GraspBenchOptions& o, c
 
   int attempts = 0, successes = 0, vs_failures = 0, grasp_failures = 0, total = static_cast<int>(picks.size()) * o.attempts;
   nlohmann::json per_target = nlohmann::json::array();
+  // Where the loop ended, over every attempt: what the VS failures alone do not tell.
+  int met_stop = 0, within_mm = 0;
+  std::vector<double> final_mm, final_deg, final_px, iterations;
+  std::array<std::vector<double>, 6> abs_error;
   for (size_t t = 0; t < picks.size(); ++t) {
     const CornellImage& im = ds.images[picks[t]];
     PlanarScene scene = MakePlanarScene(im.image_path, SceneKind::kSingle, o.width_m, sim.desired, sim.table.background);
@@ -109,8 +117,15 @@ nlohmann::json RunGraspBench(const SimConfig& sim, const GraspBenchOptions& o, c
       const ServoResult r = RunServo(scene, sim.camera, sim.desired, start, controller, sim.robot, sim.servo, sim.photo,
                                      rng.Next());
       const auto& e = r.final_error;
-      const bool vs_ok = r.converged && std::hypot(e[0], e[1], e[2]) <= o.max_error_mm &&
-                         std::max({std::abs(e[3]), std::abs(e[4]), std::abs(e[5])}) <= o.max_error_deg;
+      const double mm = std::hypot(e[0], e[1], e[2]), deg = std::max({std::abs(e[3]), std::abs(e[4]), std::abs(e[5])});
+      const bool vs_ok = r.converged && mm <= o.max_error_mm && deg <= o.max_error_deg;
+      met_stop += r.converged;
+      within_mm += mm <= o.max_error_mm;
+      final_mm.push_back(mm);
+      final_deg.push_back(deg);
+      final_px.push_back(r.final_image_px);
+      iterations.push_back(r.iterations);
+      for (int i = 0; i < 6; ++i) abs_error[i].push_back(std::abs(e[i]));
       const Corners rect_px = detector(r.final_image);
       const GraspMatch m = MatchGrasp(ImageRectToTable(rect_px, sim.camera, r.final_pose, depth), labels, o.rule);
       const bool success = vs_ok && m.success;
@@ -147,6 +162,20 @@ nlohmann::json RunGraspBench(const SimConfig& sim, const GraspBenchOptions& o, c
           {"successes", successes},
           {"success_rate", attempts ? static_cast<double>(successes) / attempts : 0.0},
           {"failures", {{"grasp", grasp_failures}, {"vs", vs_failures}}},
+          {"final",
+           {{"met_stop_rule", met_stop},
+            {"within_max_error_mm", within_mm},
+            {"median_mm", Median(final_mm)},
+            {"median_deg", Median(final_deg)},
+            {"median_px", Median(final_px)},
+            {"median_abs",
+             {{"x_mm", Median(abs_error[0])},
+              {"y_mm", Median(abs_error[1])},
+              {"z_mm", Median(abs_error[2])},
+              {"alpha_deg", Median(abs_error[3])},
+              {"beta_deg", Median(abs_error[4])},
+              {"gamma_deg", Median(abs_error[5])}}},
+            {"median_iterations", Median(iterations)}}},
           {"per_target", per_target}};
 }
 

@@ -35,7 +35,10 @@ Corners ImageRectToTable(const Corners& image_px, const CameraIntrinsics& k, con
 // The grasp CNN on a frame: the rectangle's corners in that frame's pixels.
 using GraspDetector = std::function<Corners(const cv::Mat& bgr)>;
 
-// {"attempts", "successes", "success_rate", "failures": {"grasp", "vs"}, "per_target": [...]}.
+// {"attempts", "successes", "success_rate", "failures": {"grasp", "vs"}, "final": {...}, "per_target":
+// [...]}; "final" is where the loops ended, over all attempts: how many met the stop rule, how
+// many ended within max_error_mm, and medians of the final error (translation norm mm, largest
+// angle deg, image px, each axis's absolute value) and of the iterations.
 // Writes attempts.csv and, for each target, the final view of its first attempt with the
 // predicted (red) and labelled (blue) grasps, into out_dir.
 nlohmann::json RunGraspBench(const SimConfig& sim, const GraspBenchOptions& o, const VsController& controller,

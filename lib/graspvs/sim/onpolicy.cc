@@ -10,6 +10,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "graspvs/common/error.h"
+#include "graspvs/common/stats.h"
 #include "graspvs/common/files.h"
 #include "graspvs/common/partial_folder.h"
 #include "graspvs/common/rng.h"
@@ -46,12 +47,6 @@ OnPolicyOptions ReadOnPolicyOptions(const Config& c) {
 }
 
 namespace {
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-}
 
 void WriteView(const fs::path& dir, int n, const cv::Mat& img) {
   const std::string path = (dir / (std::to_string(n) + ".png")).string();

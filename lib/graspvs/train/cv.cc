@@ -17,7 +17,7 @@
 #include "graspvs/data/summary.h"
 #include "graspvs/eval/grasp_eval.h"
 #include "graspvs/viz/overlay.h"
-#include "graspvs/eval/stats.h"
+#include "graspvs/common/stats.h"
 #include "graspvs/models/checkpoint_meta.h"
 #include "graspvs/serve/grasp_predictor.h"
 #include "graspvs/config/grasp_config.h"

@@ -1,4 +1,4 @@
-#include "graspvs/eval/stats.h"
+#include "graspvs/common/stats.h"
 
 #include <gtest/gtest.h>
 
@@ -22,6 +22,14 @@ TEST(Wilson, HandValues) {
   std::tie(lo, hi) = WilsonInterval(0, 0);
   EXPECT_EQ(lo, 0.0);
   EXPECT_EQ(hi, 1.0);
+}
+
+TEST(Stats, MedianOfOddAndEvenCountsInAnyOrder) {
+  EXPECT_EQ(Median({3, 1, 2}), 2);
+  EXPECT_EQ(Median({10, -4, 7, 1}), 4);  // (1 + 7) / 2
+  EXPECT_EQ(Median({5}), 5);
+  EXPECT_EQ(Median({2, 2, 9, 2}), 2);
+  EXPECT_EQ(Median({}), 0);
 }
 
 }  // namespace
