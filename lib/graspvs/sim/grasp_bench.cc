@@ -100,7 +100,7 @@ nlohmann::json RunGraspBench(const SimConfig& sim, const GraspBenchOptions& o, c
   int attempts = 0, successes = 0, vs_failures = 0, grasp_failures = 0, total = static_cast<int>(picks.size()) * o.attempts;
   nlohmann::json per_target = nlohmann::json::array();
   // Where the loop ended, over every attempt: what the VS failures alone do not tell.
-  int met_stop = 0, within_mm = 0;
+  int met_stop = 0;
   std::vector<double> final_mm, final_deg, final_px, iterations;
   std::array<std::vector<double>, 6> abs_error;
   for (size_t t = 0; t < picks.size(); ++t) {
@@ -117,10 +117,9 @@ nlohmann::json RunGraspBench(const SimConfig& sim, const GraspBenchOptions& o, c
       const ServoResult r = RunServo(scene, sim.camera, sim.desired, start, controller, sim.robot, sim.servo, sim.photo,
                                      rng.Next());
       const auto& e = r.final_error;
-      const double mm = std::hypot(e[0], e[1], e[2]), deg = std::max({std::abs(e[3]), std::abs(e[4]), std::abs(e[5])});
+      const double mm = ErrorMm(e), deg = ErrorDeg(e);
       const bool vs_ok = r.converged && mm <= o.max_error_mm && deg <= o.max_error_deg;
       met_stop += r.converged;
-      within_mm += mm <= o.max_error_mm;
       final_mm.push_back(mm);
       final_deg.push_back(deg);
       final_px.push_back(r.final_image_px);
@@ -164,7 +163,8 @@ nlohmann::json RunGraspBench(const SimConfig& sim, const GraspBenchOptions& o, c
           {"failures", {{"grasp", grasp_failures}, {"vs", vs_failures}}},
           {"final",
            {{"met_stop_rule", met_stop},
-            {"within_max_error_mm", within_mm},
+            {"within_max_error_mm",
+             std::count_if(final_mm.begin(), final_mm.end(), [&](double mm) { return mm <= o.max_error_mm; })},
             {"median_mm", Median(final_mm)},
             {"median_deg", Median(final_deg)},
             {"median_px", Median(final_px)},

@@ -164,8 +164,8 @@ nlohmann::json FinishOnPolicy(const VsDataset& base, const OnPolicyOptions& o, c
     const std::array<double, 6> f = ep["final_error"];
     converged += ep["converged"].get<bool>();
     lost += ep["stop_reason"] == "target_lost";
-    final_mm.push_back(std::hypot(f[0], f[1], f[2]));
-    final_deg.push_back(std::max({std::abs(f[3]), std::abs(f[4]), std::abs(f[5])}));
+    final_mm.push_back(ErrorMm(f));
+    final_deg.push_back(ErrorDeg(f));
     views_total += ep["views"].get<int64_t>();
     pairs_total += ep["pairs"].get<int64_t>();
     ep.erase("converged");

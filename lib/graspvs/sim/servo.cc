@@ -1,5 +1,6 @@
 #include "graspvs/sim/servo.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <deque>
@@ -9,6 +10,9 @@
 #include "graspvs/common/rng.h"
 
 namespace graspvs {
+
+double ErrorMm(const std::array<double, 6>& e) { return std::hypot(e[0], e[1], e[2]); }
+double ErrorDeg(const std::array<double, 6>& e) { return std::max({std::abs(e[3]), std::abs(e[4]), std::abs(e[5])}); }
 
 namespace {
 constexpr double kDeg = M_PI / 180;

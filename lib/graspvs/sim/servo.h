@@ -79,6 +79,11 @@ struct ServoResult {
   std::vector<cv::Mat> strip;  // |current - desired| at a few iterations, for the report
 };
 
+// Of a pose error as ServoStep::error holds it: the translation's norm (mm) and the largest
+// angle (deg), the two numbers a final error is judged and summarised by.
+double ErrorMm(const std::array<double, 6>& error);
+double ErrorDeg(const std::array<double, 6>& error);
+
 // Where the target is at simulated time t (for moving targets): the table's offset in the base
 // frame; nullptr: static.
 using TargetMotion = std::function<Eigen::Vector2d(double t)>;
