@@ -69,5 +69,51 @@ TEST(GraspNet, ConvolutionalCellsAreOffsetsFromTheirMiddles) { ExpectCellsAreOff
 
 TEST(GraspNet, FineConvolutionalCellsAreConv4sMapBeforeItsPool) { ExpectCellsAreOffsetsFromTheirMiddles(12); }
 
+// model.angle_anchors A: A rectangles and scores per cell, rectangle k = cell * A + anchor, each
+// anchor's channels its own block of the 1x1 conv's A (D + 1) outputs.
+TEST(GraspNet, AngleAnchorsAreRectanglesOfEachCellInTurn) {
+  ModelOptions o;
+  o.name = "grasp_fcn";
+  o.angle = "sincos";
+  o.hypotheses = 36;
+  o.angle_anchors = 3;
+  ASSERT_EQ(o.Validate(), "");
+  EXPECT_EQ(o.Rectangles(), 108);
+  GraspNet net = GraspModels().Build("grasp_fcn", o);
+  ConvTrunk trunk(TrunkOptions{3, false});
+  EXPECT_EQ(CountTrainable(*net), CountTrainable(*trunk) + (128 * 128 * 9 + 128) + 3 * (128 * 7 + 7));
+  net->eval();
+  torch::NoGradGuard g;
+  net->cell_out->weight.zero_();
+  net->cell_out->bias.zero_();
+  for (int a = 0; a < 3; ++a) {
+    net->cell_out->bias[7 * a + 0] = 0.1 * a;  // x offset, in cells
+    net->cell_out->bias[7 * a + 4] = a;        // cos 2t
+    net->cell_out->bias[7 * a + 6] = 10 + a;   // the score
+  }
+  const torch::Tensor y = net->forward(torch::randn({2, 3, 224, 224}));
+  const int G = 6, K = 108;
+  ASSERT_EQ(y.sizes(), (std::vector<int64_t>{2, K * 7}));
+  const auto v = y.accessor<float, 2>();
+  const double cell = 2.0 / G;
+  for (int b = 0; b < 2; ++b)
+    for (int i = 0; i < G; ++i)
+      for (int j = 0; j < G; ++j)
+        for (int a = 0; a < 3; ++a) {
+          const int k = (i * G + j) * 3 + a;
+          EXPECT_NEAR(v[b][6 * k + 0], (j + 0.5) * cell - 1 + 0.1 * a * cell, 1e-6) << k;
+          EXPECT_NEAR(v[b][6 * k + 1], (i + 0.5) * cell - 1, 1e-6) << k;
+          EXPECT_FLOAT_EQ(v[b][6 * k + 4], static_cast<float>(a)) << k;
+          EXPECT_FLOAT_EQ(v[b][6 * K + k], 10.f + a) << k;
+        }
+  o.name = "grasp_cnn";
+  o.hypotheses = 1;
+  EXPECT_EQ(o.Validate(), "model.angle_anchors needs model.name grasp_fcn (its cells), got grasp_cnn");
+  o.name = "grasp_fcn";
+  o.hypotheses = 36;
+  o.angle_anchors = 9;
+  EXPECT_EQ(o.Validate(), "model.angle_anchors must be in [1, 8]");
+}
+
 }  // namespace
 }  // namespace graspvs

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 #include <torch/torch.h>
 
 #include "graspvs/data/grasp_codec.h"
@@ -93,6 +94,57 @@ TEST(GraspLoss, HypothesesCellLossTrainsEachCellTowardItsOwnPositivesByHand) {
   EXPECT_EQ(HypothesesGrid(16), 4);
   EXPECT_EQ(HypothesesGrid(8), 0);
   EXPECT_EQ(HypothesesGrid(1), 0);
+}
+
+TEST(GraspLoss, AngleAnchorIsTheNearestOfAEvenlySpacedAnglesOnTheHalfTurn) {
+  // A = 3: anchors at 0, 60 and 120 (= -60) degrees. Both encodings give the same anchors.
+  const std::vector<double> deg = {0, 25, 35, 60, 85, -60, -89, 89, -25};
+  const std::vector<int64_t> want = {0, 0, 1, 1, 1, 2, 2, 1, 0};
+  std::vector<float> theta, sincos;
+  for (double d : deg) {
+    const double t = d * M_PI / 180;
+    theta.insert(theta.end(), {0, 0, 0, 0, static_cast<float>(t / (M_PI / 2))});
+    sincos.insert(sincos.end(), {0, 0, 0, 0, static_cast<float>(std::cos(2 * t)), static_cast<float>(std::sin(2 * t))});
+  }
+  const int64_t n = static_cast<int64_t>(deg.size());
+  const torch::Tensor a5 = AngleAnchor(torch::tensor(theta).view({n, 5}), 3);
+  const torch::Tensor a6 = AngleAnchor(torch::tensor(sincos).view({n, 6}), 3);
+  for (int64_t i = 0; i < n; ++i) {
+    EXPECT_EQ(a5[i].item<int64_t>(), want[i]) << deg[i];
+    EXPECT_EQ(a6[i].item<int64_t>(), want[i]) << deg[i];
+  }
+  // A = 2: 0 and 90 degrees; a vertical grasp labelled +89 or -89 is the same anchor.
+  const torch::Tensor two = AngleAnchor(torch::tensor(sincos).view({n, 6}), 2);
+  EXPECT_EQ(two[6].item<int64_t>(), 1);
+  EXPECT_EQ(two[7].item<int64_t>(), 1);
+  EXPECT_EQ(two[1].item<int64_t>(), 0);
+  EXPECT_EQ(AngleAnchor(torch::tensor(sincos).view({n, 6}), 1).sum().item<int64_t>(), 0);
+  EXPECT_THROW(AngleAnchor(torch::zeros({2, 4}), 2), c10::Error);
+}
+
+TEST(GraspLoss, AngleAnchorsTrainACellsCrossingGraspsOnTwoRectanglesByHand) {
+  // B = 1, 4 cells (2 x 2), A = 2 anchors (0 and 90 degrees), D = 6 (x, y, w, h, cos 2t, sin 2t).
+  // Cell 0 holds two grasps across each other: g0 at 0 degrees, g1 at 90.
+  const torch::Tensor g0 = torch::tensor({-0.5f, -0.5f, 0.2f, 0.1f, 1.f, 0.f});
+  const torch::Tensor g1 = torch::tensor({-0.5f, -0.5f, 0.2f, 0.1f, -1.f, 0.f});
+  const torch::Tensor all = torch::stack({g0, g1}).unsqueeze(0);  // [1, 2, 6]
+  // Rectangle k = cell * 2 + anchor; 8 rectangles, then 8 scores: sure of slots 0 and 1 only.
+  const auto pred_with = [&](const torch::Tensor& r0, const torch::Tensor& r1) {
+    std::vector<torch::Tensor> parts = {r0, r1};
+    for (int k = 2; k < 8; ++k) parts.push_back(torch::zeros({6}));
+    parts.push_back(torch::tensor({30.f, 30.f, -30.f, -30.f, -30.f, -30.f, -30.f, -30.f}));
+    return torch::cat(parts).unsqueeze(0);
+  };
+  // Each anchor on its own grasp: nothing to pay.
+  EXPECT_NEAR(HypothesesCellLoss(pred_with(g0, g1), all, 4, 1, {}, 0, 2).item<float>(), 0, 1e-6);
+  // Swapped: anchor 0 answers the 90-degree grasp, which is anchor 1's; each pays its own
+  // grasp's distance, (2^2) / 6 on the cos output, where one rectangle per cell pays nothing.
+  EXPECT_NEAR(HypothesesCellLoss(pred_with(g1, g0), all, 4, 1, {}, 0, 2).item<float>(), 4.0 / 6, 1e-6);
+  // The score of an anchor whose cell holds no grasp of its angle is trained toward 0: only g0
+  // (anchor 0), so slot 1's sure score of 30 costs its cross-entropy, 30 / 8.
+  EXPECT_NEAR(HypothesesCellLoss(pred_with(g0, g1), g0.view({1, 1, 6}), 4, 1, {}, 0, 2).item<float>(), 30.0 / 8,
+              1e-4);
+  EXPECT_THROW(HypothesesCellLoss(pred_with(g0, g1), all, 4, 1, {}, 0, 3), c10::Error);  // 8 = 4 cells x 2
 }
 
 TEST(GraspLoss, OutputWeightsScaleEachGroupAndPickTheNearestByTheWeightedDistance) {

@@ -19,14 +19,18 @@ namespace {
 
 // K hypotheses assigned `assign` (winner | cell): 3 steps of training, then the fast path and the
 // LibTorch module give the same K (6 + 1) outputs and answer with the top-scored rectangle.
-void TrainAndAnswer(int K, const std::string& assign, const std::string& model = "grasp_cnn", int side = 64) {
+// anchors: model.angle_anchors, K cells of `anchors` rectangles each.
+void TrainAndAnswer(int cells, const std::string& assign, const std::string& model = "grasp_cnn", int side = 64,
+                    int anchors = 1) {
+  const int K = cells * anchors;
   InitThreads(1);
   test::TempDir t;
   const Config cfg = Config::Load(
       "", {"data.root=" + test::SampleDir(), "crop.out_size=" + std::to_string(side), "crop.stride=200",
            "train.batch_size=8", "model.name=" + model,
            "train.epochs=1", "train.max_steps=3", "train.log_every=100", "seed=4", "data.val_fraction=0.05",
-           "data.train_fraction=0.8", "model.angle=sincos", "model.hypotheses=" + std::to_string(K),
+           "data.train_fraction=0.8", "model.angle=sincos", "model.hypotheses=" + std::to_string(cells),
+           "model.angle_anchors=" + std::to_string(anchors),
            "train.target=nearest", "train.hypothesis_assign=" + assign});
   const nlohmann::json trained = TrainGrasp(cfg, t / "run");
   EXPECT_EQ(trained.value("steps", 0), 3);
@@ -67,6 +71,11 @@ TEST(Hypotheses, FineConvolutionalCellsTrainEndToEndAndAnswerWithTheTopScoredRec
   TrainAndAnswer(16, "cell", "grasp_fcn", 96);
 }
 
+// Oriented anchors: 2 x 2 cells of 3 rectangles each, 12 in all, the top-scored one answers.
+TEST(Hypotheses, AngleAnchoredCellsTrainEndToEndAndAnswerWithTheTopScoredRectangle) {
+  TrainAndAnswer(4, "cell", "grasp_fcn", 96, 3);
+}
+
 TEST(Hypotheses, ConvolutionalCellsOptionsValidate) {
   const auto error = [](std::vector<std::string> set) {
     set.push_back("model.name=grasp_fcn");
@@ -74,6 +83,10 @@ TEST(Hypotheses, ConvolutionalCellsOptionsValidate) {
   };
   EXPECT_EQ(error({"model.hypotheses=36", "train.hypothesis_assign=cell"}), "");
   EXPECT_EQ(error({"model.hypotheses=144", "train.hypothesis_assign=cell"}), "");
+  EXPECT_EQ(error({"model.hypotheses=36", "model.angle_anchors=2", "train.hypothesis_assign=cell"}), "");
+  EXPECT_NE(error({"model.hypotheses=36", "model.angle_anchors=0", "train.hypothesis_assign=cell"})
+                .find("model.angle_anchors must be in [1, 8]"),
+            std::string::npos);
   EXPECT_NE(error({"model.hypotheses=16", "train.hypothesis_assign=cell"})
                 .find("model.hypotheses must be 36 or 144 for grasp_fcn (its 6 x 6 cells at crop.out_size 224, or "
                       "12 x 12 before the trunk's last pool), got 16"),

@@ -67,6 +67,7 @@ GraspTrainConfig ReadGraspConfig(const Config& c) {
   g.model.input_size = g.crop.out_size;
   g.model.angle = c.Get<std::string>("model.angle");
   g.model.hypotheses = c.Get<int>("model.hypotheses");
+  g.model.angle_anchors = c.Get<int>("model.angle_anchors");
 
   g.augment.rotation_deg = c.Get<double>("augment.rotation_deg");
   g.augment.scale_min = c.Get<double>("augment.scale_min");
@@ -98,7 +99,7 @@ GraspTrainConfig ReadGraspConfig(const Config& c) {
   g.eval.latency_runs = c.Get<int>("eval.latency_runs");
   c.Check(g.Validate());
   // Derived, once valid: how the outputs are read (model.angle gave a known name).
-  g.codec = {static_cast<double>(g.crop.out_size), GraspAngleFromString(g.model.angle), g.model.hypotheses};
+  g.codec = {static_cast<double>(g.crop.out_size), GraspAngleFromString(g.model.angle), g.model.Rectangles()};
   return g;
 }
 

@@ -24,6 +24,7 @@ GraspNetImpl::GraspNetImpl(const ModelOptions& o) {
   TORCH_CHECK(why.empty(), "grasp_fcn: ", why);
   using torch::nn::Conv2dOptions;
   cell_conv = register_module("cell_conv", torch::nn::Conv2d(Conv2dOptions(128, 128, 3).padding(1)));
+  anchors_ = o.angle_anchors;
   cell_out = register_module("cell_out", torch::nn::Conv2d(Conv2dOptions(128, o.Outputs() / o.hypotheses, 1)));
 }
 
@@ -33,14 +34,18 @@ torch::Tensor GraspNetImpl::forward(torch::Tensor x) {
 }
 
 torch::Tensor GraspNetImpl::CellsForward(const torch::Tensor& features) {
-  const torch::Tensor f = cell_out->forward(torch::relu(cell_conv->forward(features)));  // [B, D + 1, G, G]
-  const int64_t B = f.size(0), D = f.size(1) - 1, G = f.size(2);
+  const torch::Tensor conv = cell_out->forward(torch::relu(cell_conv->forward(features)));  // [B, A (D + 1), G, G]
+  const int64_t B = conv.size(0), G = conv.size(2), A = anchors_, D = conv.size(1) / A - 1;
+  const torch::Tensor f = conv.view({B, A, D + 1, G, G});
   // The cells' middles in codec units ([-1, 1] across the input); offsets in cells.
   const torch::Tensor middle = (torch::arange(G, f.options()) + 0.5) * (2.0 / G) - 1;
-  const torch::Tensor x = middle.view({1, 1, G}) + f.select(1, 0) * (2.0 / G);  // [B, G, G]
-  const torch::Tensor y = middle.view({1, G, 1}) + f.select(1, 1) * (2.0 / G);
-  const torch::Tensor rects = torch::cat({x.unsqueeze(1), y.unsqueeze(1), f.slice(1, 2, D)}, 1);  // [B, D, G, G]
-  return torch::cat({rects.permute({0, 2, 3, 1}).reshape({B, G * G * D}), f.select(1, D).reshape({B, G * G})}, 1);
+  const torch::Tensor x = middle.view({1, 1, 1, G}) + f.select(2, 0) * (2.0 / G);  // [B, A, G, G]
+  const torch::Tensor y = middle.view({1, 1, G, 1}) + f.select(2, 1) * (2.0 / G);
+  const torch::Tensor rects = torch::cat({x.unsqueeze(2), y.unsqueeze(2), f.slice(2, 2, D)}, 2);  // [B, A, D, G, G]
+  // Rectangle k = cell * A + anchor (cells row-major), then the scores in the same order.
+  return torch::cat({rects.permute({0, 3, 4, 1, 2}).reshape({B, G * G * A * D}),
+                     f.select(2, D).permute({0, 2, 3, 1}).reshape({B, G * G * A})},
+                    1);
 }
 
 int64_t CountTrainable(const torch::nn::Module& m) {

@@ -18,7 +18,8 @@ namespace graspvs {
 // grasp_fcn: the same trunk, then a convolutional head over its G x G cells (6 x 6 at 224; with
 // model.hypotheses 144, conv4's 12 x 12 map before the trunk's last pool, cells of 19 px):
 // conv 3x3 128 + ReLU, conv 1x1 to one rectangle and one score per cell (GraspTargetCodec's
-// hypotheses layout, K = G x G, row-major). Each cell's centre is its own offset from the cell's
+// hypotheses layout, K = G x G, row-major; with model.angle_anchors A, A rectangles and scores
+// per cell, rectangle k = cell * A + anchor). Each cell's centre is its own offset from the cell's
 // middle, so the head is the same at every place of the image (translation-equivariant) where
 // the paper's fully connected head must learn every place apart.
 class GraspNetImpl : public torch::nn::Module {
@@ -36,6 +37,7 @@ class GraspNetImpl : public torch::nn::Module {
   torch::Tensor CellsForward(const torch::Tensor& features);
 
   int64_t flatten_ = 0;
+  int64_t anchors_ = 1;  // grasp_fcn: model.angle_anchors
 };
 TORCH_MODULE(GraspNet);
 

@@ -18,8 +18,11 @@ std::string ModelOptions::Validate() const {
              " for grasp_fcn (its " + std::to_string(g) + " x " + std::to_string(g) + " cells at crop.out_size " +
              std::to_string(input_size) + ", or " + std::to_string(fine) + " x " + std::to_string(fine) +
              " before the trunk's last pool), got " + std::to_string(hypotheses);
+    if (angle_anchors < 1 || angle_anchors > 8) return "model.angle_anchors must be in [1, 8]";
   } else if (hypotheses < 1 || hypotheses > 16) {
     return "model.hypotheses must be in [1, 16]";
+  } else if (angle_anchors != 1) {
+    return "model.angle_anchors needs model.name grasp_fcn (its cells), got " + name;
   }
   return "";
 }
@@ -29,7 +32,7 @@ bool ModelOptions::CellsBeforeLastPool() const {
   return name == "grasp_fcn" && hypotheses == fine * fine;
 }
 
-int ModelOptions::Outputs() const { return GraspOutputs(GraspRectDims(angle == "sincos"), hypotheses); }
+int ModelOptions::Outputs() const { return GraspOutputs(GraspRectDims(angle == "sincos"), Rectangles()); }
 
 }  // namespace graspvs
 

@@ -22,8 +22,13 @@ struct ModelOptions {
   // model.hypotheses K: 1 is the paper's one rectangle; K > 1: K rectangles and K scores
   // (GraspTargetCodec's layout), trained winner-takes-all, the top-scored one is the answer.
   int hypotheses = 1;
+  // model.angle_anchors A (grasp_fcn): A rectangles and scores per cell, anchor a for the grasps
+  // whose angle is nearest a * 180 / A degrees (oriented anchors), so that one cell's two grasps
+  // across each other train two outputs instead of pulling one between them. 1: one per cell.
+  int angle_anchors = 1;
 
-  int Outputs() const;  // the network's output width (GraspOutputs)
+  int Rectangles() const { return hypotheses * angle_anchors; }  // the codec's K
+  int Outputs() const;  // the network's output width (GraspOutputs of Rectangles())
   // grasp_fcn with one hypothesis per cell of conv4's map: its cells sit before the trunk's last pool.
   bool CellsBeforeLastPool() const;
   std::string Validate() const;  // empty when valid, else "model.<key> ..."

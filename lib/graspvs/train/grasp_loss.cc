@@ -1,5 +1,7 @@
 #include "graspvs/train/grasp_loss.h"
 
+#include <cmath>
+
 #include <torch/torch.h>
 
 #include "graspvs/data/grasp_codec.h"
@@ -62,19 +64,31 @@ at::Tensor HypothesesLoss(const at::Tensor& pred, const at::Tensor& all_targets,
   return won.mean() + relax * cost.mean() + score_weight * torch::nn::functional::cross_entropy(h.scores, winner);
 }
 
+at::Tensor AngleAnchor(const at::Tensor& targets, int anchors) {
+  TORCH_CHECK(anchors >= 1, "AngleAnchor: anchors >= 1, got ", anchors);
+  const int64_t D = targets.size(-1);
+  TORCH_CHECK(D == 5 || D == 6, "AngleAnchor: targets [.., 5 or 6], got ", targets.sizes());
+  // 2 theta in (-pi, pi], the anchors at 2 pi a / A; the nearest by rounding, A wraps to 0.
+  const torch::Tensor two_theta = D == 5 ? targets.select(-1, 4) * M_PI : torch::atan2(targets.select(-1, 5), targets.select(-1, 4));
+  return torch::remainder(torch::round(two_theta * (anchors / (2 * M_PI))), anchors).to(torch::kLong);
+}
+
 at::Tensor HypothesesCellLoss(const at::Tensor& pred, const at::Tensor& all_targets, int hypotheses,
-                              double score_weight, const at::Tensor& weights, double quality) {
-  const int64_t K = hypotheses, G = HypothesesGrid(hypotheses);
+                              double score_weight, const at::Tensor& weights, double quality, int anchors) {
+  const int64_t G = HypothesesGrid(hypotheses), A = anchors, K = hypotheses * A;
   TORCH_CHECK(quality >= 0, "HypothesesCellLoss: quality >= 0, got ", quality);
-  TORCH_CHECK(G > 1, "HypothesesCellLoss: K must be a square > 1, got ", K);
+  TORCH_CHECK(G > 1, "HypothesesCellLoss: K must be a square > 1, got ", hypotheses);
+  TORCH_CHECK(A >= 1, "HypothesesCellLoss: anchors >= 1, got ", anchors);
   TORCH_CHECK(all_targets.dim() == 3 && all_targets.size(2) >= 2, "HypothesesCellLoss: targets [B, P, D >= 2], got ",
               all_targets.sizes());
   const HypothesesCost h = CostOfHypotheses("HypothesesCellLoss", pred, all_targets, K, weights);
-  // Each positive's cell: its centre (codec units, [-1, 1] across the input) on the G x G grid.
+  // Each positive's cell: its centre (codec units, [-1, 1] across the input) on the G x G grid;
+  // then its rectangle, cell * A + its angle's anchor.
   const torch::Tensor ij = ((all_targets.slice(2, 0, 2) + 1) * (G / 2.0)).floor().clamp(0, G - 1).to(torch::kLong);
-  const torch::Tensor cell = ij.select(2, 1) * G + ij.select(2, 0);                                // [B, P]
-  const torch::Tensor mine = cell.unsqueeze(1) == torch::arange(K, cell.options()).view({1, K, 1});  // [B, K, P]
-  // Each rectangle toward the nearest positive of its own cell; cells without one: no pull.
+  torch::Tensor slot = ij.select(2, 1) * G + ij.select(2, 0);  // [B, P]
+  if (A > 1) slot = slot * A + AngleAnchor(all_targets, anchors);
+  const torch::Tensor mine = slot.unsqueeze(1) == torch::arange(K, slot.options()).view({1, K, 1});  // [B, K, P]
+  // Each rectangle toward the nearest positive of its own slot; slots without one: no pull.
   const torch::Tensor cost = std::get<0>(torch::where(mine, h.cost, torch::full({}, 1e9, h.cost.options())).min(2));
   const torch::Tensor has = mine.any(2).to(pred.scalar_type());  // [B, K]
   const torch::Tensor rect = (cost * has).sum() / has.sum().clamp_min(1);

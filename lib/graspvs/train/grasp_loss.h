@@ -30,8 +30,16 @@ at::Tensor HypothesesLoss(const at::Tensor& pred, const at::Tensor& all_targets,
 // quality > 0 (train.hypothesis_score_quality): a held cell's score target is its rectangle's
 // fit instead of 1, exp(-cost / quality) with the cost not differentiated, so that of two cells
 // that hold grasps the top score goes to the one whose rectangle is nearer one (IoU-aware scores).
+// anchors A > 1 (model.angle_anchors): pred holds K A rectangles, k = cell * A + a, and anchor a
+// of a cell trains toward the cell's positives whose angle is nearest a * 180 / A degrees
+// (AngleAnchor); hypotheses is still the cells' count K.
 at::Tensor HypothesesCellLoss(const at::Tensor& pred, const at::Tensor& all_targets, int hypotheses,
-                              double score_weight, const at::Tensor& weights = {}, double quality = 0);
+                              double score_weight, const at::Tensor& weights = {}, double quality = 0,
+                              int anchors = 1);
+
+// Each target's angle anchor [..] (long): the a in [0, A) whose a * 180 / A degrees is nearest its
+// angle on the half-turn. targets [.., D], D = 5 (theta' = theta / 90 deg) or 6 (cos 2t, sin 2t).
+at::Tensor AngleAnchor(const at::Tensor& targets, int anchors);
 
 // The weights [D] for the codec's outputs (x, y, w, h, then the angle's one or two outputs), or
 // an undefined tensor when all three are 1 (the paper's MSE, unchanged).
