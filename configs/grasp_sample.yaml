@@ -1,9 +1,10 @@
 # The shipped grasp recipe for a small dataset, chosen by 5-fold object-wise cross-validation on
 # the 85-image sample (docs/training.md: the ablation table and the command behind each row),
 # never by a test image. The network is grasp_fcn: the paper's conv trunk with a convolutional
-# head that gives one rectangle and a score per cell of its 6 x 6 grid (docs/models.md); each
-# cell trains toward the grasps centred in it and the top-scored cell is the answer, so one output
-# is never pulled between two grasps. The data side is configs/grasp_sample_cnn.yaml's (the same
+# head that gives three rectangles and scores per cell of its 6 x 6 grid, one per angle anchor (0,
+# 60, 120 degrees; docs/models.md); each trains toward the cell's grasps centred in it and nearest
+# its angle, and the top-scored one is the answer, so one output is never pulled between two
+# grasps. The data side is configs/grasp_sample_cnn.yaml's (the same
 # recipe on the paper's network): every crop rotated by any angle, scaled, mirrored and
 # colour-jittered each epoch, the angle as (cos 2t, sin 2t), a cosine learning rate; 32 epochs of
 # the quick config's crop grid, the forward in bfloat16 where the CPU has AVX-512 BF16 and in
@@ -11,8 +12,8 @@
 # whole image. Trained on every image and kept at its last epoch: picking the epoch on a
 # one-object validation split cost 3.3 images of 85 (docs/training.md, "The last epoch"); an
 # ensemble of three such models gained nothing (train.ensemble). Its accuracy on new objects is
-# the cross-validation's (84 % object-wise). About 5 minutes on 1 core with AVX-512 BF16, 16 on
-# 2 cores of a CPU without it (float32).
+# the cross-validation's (90.6 % object-wise, 85.9 % image-wise). About 6-12 minutes on 1 core
+# with AVX-512 BF16, 16 on 2 cores of a CPU without it (float32).
 #
 #   build/graspvs train --config configs/grasp_sample.yaml --out runs/grasp_sample
 #   build/graspvs cv --config configs/grasp_sample.yaml --folds 5 --out runs/cv/fcn
@@ -26,6 +27,7 @@ crop:
 model:
   name: grasp_fcn
   hypotheses: 36            # its 6 x 6 cells at crop.out_size 224
+  angle_anchors: 3          # rectangles per cell (90.6 % against 84.7 % with 1: docs/training.md)
   angle: sincos
 optim:
   lr_schedule: cosine
