@@ -33,6 +33,7 @@ add_library(graspvs_core
   graspvs/data/vs_batches.cc
   graspvs/data/shard.cc
   graspvs/train/launch.cc
+  graspvs/train/cv_compare.cc
   graspvs/models/options.cc
   graspvs/models/checkpoint_meta.cc
   graspvs/data/grasp_codec.cc

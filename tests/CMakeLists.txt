@@ -39,6 +39,7 @@ add_executable(graspvs_core_tests
   data/grasp_batches_test.cc
   data/shard_test.cc
   train/data_parallel_test.cc
+  train/cv_compare_test.cc
   serve/window_test.cc
   models/checkpoint_meta_test.cc
   serve/stream_test.cc

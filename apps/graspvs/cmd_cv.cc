@@ -5,6 +5,7 @@
 #include "graspvs/common/error.h"
 #include "graspvs/config/config.h"
 #include "graspvs/train/cv.h"
+#include "graspvs/train/cv_compare.h"
 
 namespace graspvs::app {
 
@@ -12,7 +13,7 @@ void RegisterCv(CLI::App& root) {
   auto* cmd = root.add_subcommand(
       "cv", "cross-validate the grasp recipe: K folds of objects (or images), every image scored once, whole");
   static std::string config, out, resume;
-  static std::vector<std::string> rescore;
+  static std::vector<std::string> rescore, compare;
   static std::vector<std::string> sets;
   static CvOptions options;
   static bool json = false;
@@ -27,9 +28,29 @@ void RegisterCv(CLI::App& root) {
                   "score a finished cv's fold models again into --out, under --set predict.* (nothing trains; "
                   "--set train.select=last: each fold's last epoch instead of its best.pt); "
                   "several cv folders on the same folds (--rescore A --rescore B): each fold's models as an ensemble");
+  cmd->add_option("--compare", compare,
+                  "two finished cv folders (--compare A --compare B): the images each got right, and the exact "
+                  "McNemar p-value of their difference (nothing trains or scores)");
   cmd->add_flag("--json", json, "print one JSON object");
   cmd->callback([] {
     nlohmann::json r;
+    if (!compare.empty()) {
+      if (compare.size() != 2 || !config.empty() || !resume.empty() || !rescore.empty() || !sets.empty() || !out.empty())
+        throw OptionError("--compare takes two cv folders, --compare A --compare B, and nothing else but --json");
+      r = CompareCrossValidations(compare[0], compare[1]);
+      if (json) return PrintJson(r);
+      std::printf("A %s: %d / %d\nB %s: %d / %d\n", compare[0].c_str(), r["a"]["correct"].get<int>(),
+                  r["images"].get<int>(), compare[1].c_str(), r["b"]["correct"].get<int>(), r["images"].get<int>());
+      std::printf("both right %d, A only %d, B only %d, neither %d (%s)\n", r["both"].get<int>(), r["only_a"].get<int>(),
+                  r["only_b"].get<int>(), r["neither"].get<int>(),
+                  r["same_folds"].get<bool>() ? "the same folds" : "other folds: the training images differ too");
+      std::printf("exact McNemar p = %.3g (two-sided, over the %d images they disagree on)\n",
+                  r["p_exact"].get<double>(), r["only_a"].get<int>() + r["only_b"].get<int>());
+      for (const auto& d : r["discordant"])
+        std::printf("  image %d (%s): %s\n", d["id"].get<int>(), d["category"].get<std::string>().c_str(),
+                    d["a"].get<bool>() ? "A right" : "B right");
+      return;
+    }
     if (!rescore.empty()) {
       if (!config.empty() || !resume.empty() || out.empty())
         throw OptionError("--rescore FROM takes --out NEW and --set predict.*=...: drop --config and --resume");

@@ -311,6 +311,18 @@ TEST(Cli, CvJsonAndErrors) {
   EXPECT_EQ(re_bad.exit_code, 1);
   EXPECT_NE(re_bad.err.find("a rescore changes only how the trained models are scored"), std::string::npos) << re_bad.err;
   EXPECT_FALSE(std::filesystem::exists(t / "re2"));
+  // --compare: the cv and its rescore, image by image, on the same folds.
+  const auto cmp = RunGraspvs("-q cv --compare " + (t / "cv") + " --compare " + (t / "re") + " --json");
+  ASSERT_EQ(cmp.exit_code, 0) << cmp.err;
+  const nlohmann::json c = nlohmann::json::parse(cmp.out), cv = nlohmann::json::parse(test::Slurp(t / "cv/cv.json"));
+  EXPECT_EQ(c["images"], cv["images"]);
+  EXPECT_EQ(c["a"]["correct"], cv["correct"]);
+  EXPECT_EQ(c["b"]["correct"], nlohmann::json::parse(re.out)["correct"]);
+  EXPECT_EQ(c["both"].get<int>() + c["only_a"].get<int>(), cv["correct"].get<int>());
+  EXPECT_TRUE(c["same_folds"].get<bool>());
+  const auto cmp_bad = RunGraspvs("-q cv --compare " + (t / "cv"));
+  EXPECT_EQ(cmp_bad.exit_code, 1);
+  EXPECT_NE(cmp_bad.err.find("--compare takes two cv folders"), std::string::npos) << cmp_bad.err;
 }
 
 // A run that trains on every image (configs/grasp_sample.yaml) has no test split: eval says so.

@@ -24,6 +24,18 @@ TEST(Wilson, HandValues) {
   EXPECT_EQ(hi, 1.0);
 }
 
+// Hand values: min(1, 2 sum_{i <= min} C(n, i) / 2^n), n the images they disagree on.
+TEST(Stats, McNemarExactPByHand) {
+  EXPECT_DOUBLE_EQ(McNemarExactP(0, 0), 1.0);  // they agree everywhere
+  EXPECT_DOUBLE_EQ(McNemarExactP(5, 0), 2.0 / 32);
+  EXPECT_DOUBLE_EQ(McNemarExactP(10, 0), 2.0 / 1024);
+  EXPECT_NEAR(McNemarExactP(6, 2), 2 * (1 + 8 + 28) / 256.0, 1e-12);
+  EXPECT_NEAR(McNemarExactP(4, 2), 0.6875, 1e-12);
+  EXPECT_NEAR(McNemarExactP(2, 4), 0.6875, 1e-12);  // symmetric
+  EXPECT_DOUBLE_EQ(McNemarExactP(1, 1), 1.0);  // 2 x 3 / 4 = 1.5, capped
+  EXPECT_NEAR(McNemarExactP(300, 250), 0.0365787455, 1e-9);  // C(550, i) is far beyond a double
+}
+
 TEST(Stats, MedianOfOddAndEvenCountsInAnyOrder) {
   EXPECT_EQ(Median({3, 1, 2}), 2);
   EXPECT_EQ(Median({10, -4, 7, 1}), 4);  // (1 + 7) / 2
