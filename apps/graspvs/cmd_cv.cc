@@ -32,8 +32,14 @@ void RegisterCv(CLI::App& root) {
                   "two finished cv folders (--compare A --compare B): the images each got right, and the exact "
                   "McNemar p-value of their difference (nothing trains or scores)");
   cmd->add_flag("--json", json, "print one JSON object");
-  cmd->callback([] {
+  cmd->callback([cmd] {
     nlohmann::json r;
+    // The fold options shape a new cv only; elsewhere the folder's own folds.json holds them.
+    const bool fold_options =
+        cmd->count("--folds") + cmd->count("--split") + cmd->count("--folds-file") > 0;
+    if (fold_options && (!compare.empty() || !rescore.empty() || !resume.empty()))
+      throw OptionError("--folds, --split and --folds-file shape a new cv: drop them with --compare, --rescore and "
+                        "--resume (those use the cv folders' own folds)");
     if (!compare.empty()) {
       if (compare.size() != 2 || !config.empty() || !resume.empty() || !rescore.empty() || !sets.empty() || !out.empty())
         throw OptionError("--compare takes two cv folders, --compare A --compare B, and nothing else but --json");

@@ -323,6 +323,9 @@ TEST(Cli, CvJsonAndErrors) {
   const auto cmp_bad = RunGraspvs("-q cv --compare " + (t / "cv"));
   EXPECT_EQ(cmp_bad.exit_code, 1);
   EXPECT_NE(cmp_bad.err.find("--compare takes two cv folders"), std::string::npos) << cmp_bad.err;
+  const auto cmp_folds = RunGraspvs("-q cv --compare " + (t / "cv") + " --compare " + (t / "re") + " --folds 3");
+  EXPECT_EQ(cmp_folds.exit_code, 1);
+  EXPECT_NE(cmp_folds.err.find("--folds, --split and --folds-file shape a new cv"), std::string::npos) << cmp_folds.err;
 }
 
 // A run that trains on every image (configs/grasp_sample.yaml) has no test split: eval says so.

@@ -21,6 +21,7 @@
 #include "graspvs/models/checkpoint_meta.h"
 #include "graspvs/serve/grasp_predictor.h"
 #include "graspvs/config/grasp_config.h"
+#include "graspvs/train/cv_layout.h"
 #include "graspvs/train/grasp_train.h"
 #include "graspvs/config/vs_config.h"
 
@@ -36,8 +37,6 @@ std::string CvOptions::Validate() const {
 
 namespace {
 
-std::string FoldDir(const std::string& out, int k) { return out + "/fold_" + std::to_string(k); }
-
 // Scores fold k's images with the model in model_dirs (their ensemble when several); `training` (train_seconds, steps, ...)
 // goes into score.json as it is.
 nlohmann::json ScoreFold(const GraspTrainConfig& g, const CornellDataset& ds, const ImageCache& cache,
@@ -51,17 +50,17 @@ nlohmann::json ScoreFold(const GraspTrainConfig& g, const CornellDataset& ds, co
 nlohmann::json RunFold(const Config& cfg, const GraspTrainConfig& g, const CornellDataset& ds,
                        const ImageCache& cache, const Folds& folds, int k, const std::string& out,
                        const std::vector<std::string>& models_from) {
-  const std::string dir = FoldDir(out, k), score_path = dir + "/score.json";
+  const std::string dir = CvFoldDir(out, k), score_path = CvFoldScorePath(out, k);
   if (fs::exists(score_path)) return ReadJsonFile(score_path);
   if (!models_from.empty()) {
     std::vector<std::string> model_dirs;
     double train_seconds = 0;
     int steps = 0;
     for (const std::string& from : models_from) {
-      const std::string model_dir = FoldDir(from, k);
-      if (!fs::exists(model_dir + "/score.json"))
+      const std::string model_dir = CvFoldDir(from, k);
+      if (!fs::exists(CvFoldScorePath(from, k)))
         throw Error(model_dir + ": fold " + std::to_string(k) + " is not finished: resume that cv first");
-      const nlohmann::json before = ReadJsonFile(model_dir + "/score.json");
+      const nlohmann::json before = ReadJsonFile(CvFoldScorePath(from, k));
       train_seconds += before["train_seconds"].get<double>();
       steps += before.value("steps", 0);
       if (g.train.select == "last") {  // the fold's last epoch, whatever its run's validation chose
@@ -87,7 +86,7 @@ nlohmann::json RunFold(const Config& cfg, const GraspTrainConfig& g, const Corne
   } else {
     std::error_code ec;
     fs::remove_all(dir, ec);  // a fold killed before its first checkpoint starts over
-    const std::string splits_path = out + "/fold_" + std::to_string(k) + ".splits.json";
+    const std::string splits_path = CvFoldSplitsPath(out, k);
     WriteSplits(FoldSplits(ds, folds, k, g.split.val), splits_path);
     const Config fold_cfg =
         cfg.With({"data.split_file=" + splits_path, "data.split=" + ToString(folds.mode)});
@@ -164,7 +163,7 @@ nlohmann::json Run(const Config& cfg, const CvOptions& o, const std::string& out
   int run_folds = 0;
   std::vector<nlohmann::json> fold_scores;
   for (int k = 0; k < folds.size(); ++k) {
-    const bool done_before = fs::exists(FoldDir(out, k) + "/score.json");
+    const bool done_before = fs::exists(CvFoldScorePath(out, k));
     const auto t0 = std::chrono::steady_clock::now();
     fold_scores.push_back(RunFold(cfg, g, ds, cache, folds, k, out, models_from));
     if (!done_before) {

@@ -6,6 +6,7 @@
 #include "graspvs/common/error.h"
 #include "graspvs/common/files.h"
 #include "graspvs/common/stats.h"
+#include "graspvs/train/cv_layout.h"
 
 namespace fs = std::filesystem;
 
@@ -14,7 +15,6 @@ namespace graspvs {
 namespace {
 
 struct CvImages {
-  int correct = 0;
   std::map<int, nlohmann::json> by_id;  // each scored image's per_image entry
 };
 
@@ -26,7 +26,7 @@ CvImages ReadCvImages(const std::string& dir) {
     throw Error(cv_path + ": no integer \"folds\"");
   CvImages r;
   for (int k = 0; k < cv["folds"].get<int>(); ++k) {
-    const std::string path = dir + "/fold_" + std::to_string(k) + "/score.json";
+    const std::string path = CvFoldScorePath(dir, k);
     if (!fs::exists(path)) throw Error(path + ": missing (the cv's fold " + std::to_string(k) + " is not scored)");
     const nlohmann::json score = ReadJsonFile(path);
     if (!score.contains("per_image") || !score["per_image"].is_array())
@@ -37,7 +37,6 @@ CvImages ReadCvImages(const std::string& dir) {
       const int id = im["id"].get<int>();
       if (!r.by_id.emplace(id, im).second)
         throw Error(path + ": image " + std::to_string(id) + " is scored twice in the cv");
-      r.correct += im["success"].get<bool>();
     }
   }
   return r;
@@ -71,8 +70,8 @@ nlohmann::json CompareCrossValidations(const std::string& a_dir, const std::stri
   };
   const nlohmann::json fa = folds(a_dir);
   const int n = static_cast<int>(a.by_id.size());
-  return {{"a", {{"dir", a_dir}, {"correct", a.correct}, {"images", n}}},
-          {"b", {{"dir", b_dir}, {"correct", b.correct}, {"images", n}}},
+  return {{"a", {{"dir", a_dir}, {"correct", both + only_a}, {"images", n}}},
+          {"b", {{"dir", b_dir}, {"correct", both + only_b}, {"images", n}}},
           {"images", n},
           {"both", both},
           {"only_a", only_a},
