@@ -13,7 +13,8 @@
 #   scripts/vs_servo.sh RUN_DIR [CONFIG]        (CONFIG: configs/vs_servo.yaml)
 # Environment: ROUNDS (3: the rounds behind docs/sim.md's benchmark; about 255 min on 2 cores),
 # ROUND_EPOCHS (1: epochs of each fine-tuning), ROUND_LR (0.0005,
-# cosine), THREADS (2), CHECKPOINT_EVERY (1000: steps between a training's checkpoints, so that a
+# cosine), THREADS (2: threads of each training; the dataset and on-policy steps run THREADS processes of
+# one thread, which is faster for them), CHECKPOINT_EVERY (1000: steps between a training's checkpoints, so that a
 # killed round resumes mid-epoch), GRASPVS (the build/graspvs beside this script), SETS (config
 # overrides for the dataset, every training and every on-policy step, "key=value ...", applied
 # before the script's own; e.g. "scenes.vary_relief_max=0.08" for scenes with relief).
@@ -77,7 +78,7 @@ for r in $(seq 1 "$rounds"); do
   prev=$run/round$((r - 1))
   say "round $r: on-policy episodes with $prev"
   [ -f "$run/onpolicy$r/summary.json" ] ||
-    g vs-dataset onpolicy --config "$cfg" "${sets[@]}" --set "seed=$r" --vs-checkpoint "$prev" --from "$run/dataset" \
+    "$bin" --threads 1 vs-dataset onpolicy --nproc "$threads" --config "$cfg" "${sets[@]}" --set "seed=$r" --vs-checkpoint "$prev" --from "$run/dataset" \
       --out "$run/onpolicy$r" --json > /dev/null
   done_steps=$((done_steps + 1))
 

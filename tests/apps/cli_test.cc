@@ -37,7 +37,8 @@ TEST(Cli, VsServoRecipeRunsResumesAndIsACheckpoint) {
             "optim: {name: adam}\ntrain: {epochs: 1, batch_size: 16, loss: relative}\n"
             "onpolicy: {episodes: 3, max_iterations: 20, keep_every: 2}\n"
             "servo: {antisymmetric: true}\n");
-  const std::string script = "ROUNDS=1 THREADS=1 GRASPVS=" + std::string(GRASPVS_BINARY) + " " +
+  // THREADS=2: the script's dataset and on-policy steps run as two processes of one thread.
+  const std::string script = "ROUNDS=1 THREADS=2 GRASPVS=" + std::string(GRASPVS_BINARY) + " " +
                              GRASPVS_SOURCE_DIR + "/scripts/vs_servo.sh " + (tmp / "run") + " " + (tmp / "tiny.yaml");
   const auto r = test::RunCommand(script);
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -50,9 +51,9 @@ TEST(Cli, VsServoRecipeRunsResumesAndIsACheckpoint) {
   int scenes = 0;
   for (const auto& e : std::filesystem::directory_iterator(tmp / "run/data1")) scenes += e.is_directory();
   EXPECT_EQ(scenes, 4 + 3);
-  // The on-policy step again in two processes (1 thread each, as the script's): the same files.
+  // The on-policy step again in one process of one thread: the same files as the script's two.
   std::filesystem::create_directories(tmp / "p2");
-  const auto op2 = RunGraspvs("--threads 1 -q vs-dataset onpolicy --nproc 2 --config " + (tmp / "tiny.yaml") +
+  const auto op2 = RunGraspvs("--threads 1 -q vs-dataset onpolicy --config " + (tmp / "tiny.yaml") +
                               " --set seed=1 --vs-checkpoint " + (tmp / "run/round0") + " --from " + (tmp / "run/dataset") +
                               " --out " + (tmp / "p2/onpolicy1") + " --json");
   ASSERT_EQ(op2.exit_code, 0) << op2.err;
