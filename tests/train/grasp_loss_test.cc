@@ -147,6 +147,58 @@ TEST(GraspLoss, AngleAnchorsTrainACellsCrossingGraspsOnTwoRectanglesByHand) {
   EXPECT_THROW(HypothesesCellLoss(pred_with(g0, g1), all, 4, 1, {}, 0, 3), c10::Error);  // 8 = 4 cells x 2
 }
 
+// The cells whose middle a rectangle covers, on a 4 x 4 grid (middles at -0.75, -0.25, 0.25 and
+// 0.75 on each axis; cell k = row * 4 + column, rows along y).
+TEST(GraspLoss, CoversCellMiddlesByHand) {
+  const auto covered = [](const std::vector<float>& rect, double fraction) {
+    const int64_t D = static_cast<int64_t>(rect.size());
+    const torch::Tensor c = CoversCellMiddles(torch::tensor(rect).view({1, 1, D}), 4, fraction);
+    EXPECT_EQ(c.sizes(), (std::vector<int64_t>{1, 16, 1}));
+    std::vector<int> cells;
+    for (int k = 0; k < 16; ++k)
+      if (c[0][k][0].item<bool>()) cells.push_back(k);
+    return cells;
+  };
+  // Centre (0.25, 0.25), w 1.2 along x, h 0.2: x within 0.6 of 0.25, y within 0.1: row 2, columns 1-3.
+  EXPECT_EQ(covered({0.25f, 0.25f, 1.2f, 0.2f, 0.f}, 1), (std::vector<int>{9, 10, 11}));
+  // Shrunk by half: x within 0.3 of 0.25, the middle column only.
+  EXPECT_EQ(covered({0.25f, 0.25f, 1.2f, 0.2f, 0.f}, 0.5), (std::vector<int>{10}));
+  // Turned to vertical (theta' = -1, or cos 2t = -1 in the other encoding): column 2, rows 1-3.
+  EXPECT_EQ(covered({0.25f, 0.25f, 1.2f, 0.2f, -1.f}, 1), (std::vector<int>{6, 10, 14}));
+  EXPECT_EQ(covered({0.25f, 0.25f, 1.2f, 0.2f, -1.f, 0.f}, 1), (std::vector<int>{6, 10, 14}));
+  // 45 degrees (y down: the opening runs down-right) about the origin, w 1.5, h 0.2: the middles
+  // (-0.25, -0.25) and (0.25, 0.25) lie on its axis 0.35 from the centre; (0.75, 0.75) is 1.06
+  // away, beyond w / 2; (0.25, -0.25) is 0.35 off the axis, beyond h / 2.
+  EXPECT_EQ(covered({0.f, 0.f, 1.5f, 0.2f, 0.5f}, 1), (std::vector<int>{5, 10}));
+  EXPECT_EQ(covered({0.f, 0.f, 1.5f, 0.2f, 0.f, 1.f}, 1), (std::vector<int>{5, 10}));
+  EXPECT_THROW(CoversCellMiddles(torch::zeros({1, 1, 5}), 4, 0), c10::Error);
+  EXPECT_THROW(CoversCellMiddles(torch::zeros({1, 1, 4}), 4, 1), c10::Error);
+}
+
+// cover in the cell loss: a grasp centred in cell 0 of a 2 x 2 grid (middles at +-0.5) whose
+// opening reaches cell 1's middle trains cell 1 too (its rectangle toward the grasp, its score
+// toward 1); a cell it does not cover is trained toward 0 as before.
+TEST(GraspLoss, CoverTrainsTheCellsAGraspLiesOnByHand) {
+  const torch::Tensor g = torch::tensor({-0.5f, -0.5f, 2.4f, 0.2f, 0.f});  // x within 1.2 of -0.5: cells 0 and 1
+  const torch::Tensor all = g.view({1, 1, 5});
+  // Every rectangle on the grasp; only cell 0 sure (score 30), the others -30.
+  const auto pred_with = [&](const torch::Tensor& cell1) {
+    return torch::cat({g, cell1, g, g, torch::tensor({30.f, -30.f, -30.f, -30.f})}).unsqueeze(0);
+  };
+  const double w = 2;  // score_weight
+  // Without cover, only cell 0 holds the grasp: nothing to pay.
+  EXPECT_NEAR(HypothesesCellLoss(pred_with(g), all, 4, w).item<float>(), 0, 1e-6);
+  // With cover 1, cell 1 holds it too: its sure -30 costs its cross-entropy, 30 / 4 cells.
+  EXPECT_NEAR(HypothesesCellLoss(pred_with(g), all, 4, w, {}, 0, 1, 1).item<float>(), w * 30 / 4, 1e-4);
+  // And its rectangle pays its distance: cell 1 at the origin is (0.5^2 + 0.5^2 + 2.4^2 + 0.2^2) / 5
+  // from the grasp, over the 2 held cells.
+  const double far = (0.25 + 0.25 + 2.4 * 2.4 + 0.04) / 5;
+  EXPECT_NEAR(HypothesesCellLoss(pred_with(torch::zeros({5})), all, 4, w, {}, 0, 1, 1).item<float>(),
+              far / 2 + w * 30 / 4, 1e-4);
+  // Shrunk to half (x within 0.6 of -0.5), cell 1 is not covered: as without cover.
+  EXPECT_NEAR(HypothesesCellLoss(pred_with(torch::zeros({5})), all, 4, w, {}, 0, 1, 0.5).item<float>(), 0, 1e-6);
+}
+
 TEST(GraspLoss, OutputWeightsScaleEachGroupAndPickTheNearestByTheWeightedDistance) {
   EXPECT_FALSE(GraspOutputWeights(6, 1, 1, 1).defined());  // the paper's MSE, untouched
   const torch::Tensor w6 = GraspOutputWeights(6, 16, 4, 1);

@@ -19,19 +19,21 @@ namespace {
 
 // K hypotheses assigned `assign` (winner | cell): 3 steps of training, then the fast path and the
 // LibTorch module give the same K (6 + 1) outputs and answer with the top-scored rectangle.
-// anchors: model.angle_anchors, K cells of `anchors` rectangles each.
+// anchors: model.angle_anchors, K cells of `anchors` rectangles each; extra: more --set values.
 void TrainAndAnswer(int cells, const std::string& assign, const std::string& model = "grasp_cnn", int side = 64,
-                    int anchors = 1) {
+                    int anchors = 1, const std::vector<std::string>& extra = {}) {
   const int K = cells * anchors;
   InitThreads(1);
   test::TempDir t;
-  const Config cfg = Config::Load(
-      "", {"data.root=" + test::SampleDir(), "crop.out_size=" + std::to_string(side), "crop.stride=200",
-           "train.batch_size=8", "model.name=" + model,
-           "train.epochs=1", "train.max_steps=3", "train.log_every=100", "seed=4", "data.val_fraction=0.05",
-           "data.train_fraction=0.8", "model.angle=sincos", "model.hypotheses=" + std::to_string(cells),
-           "model.angle_anchors=" + std::to_string(anchors),
-           "train.target=nearest", "train.hypothesis_assign=" + assign});
+  std::vector<std::string> sets = {
+      "data.root=" + test::SampleDir(), "crop.out_size=" + std::to_string(side), "crop.stride=200",
+      "train.batch_size=8", "model.name=" + model,
+      "train.epochs=1", "train.max_steps=3", "train.log_every=100", "seed=4", "data.val_fraction=0.05",
+      "data.train_fraction=0.8", "model.angle=sincos", "model.hypotheses=" + std::to_string(cells),
+      "model.angle_anchors=" + std::to_string(anchors),
+      "train.target=nearest", "train.hypothesis_assign=" + assign};
+  sets.insert(sets.end(), extra.begin(), extra.end());
+  const Config cfg = Config::Load("", sets);
   const nlohmann::json trained = TrainGrasp(cfg, t / "run");
   EXPECT_EQ(trained.value("steps", 0), 3);
   std::vector<float> input(side * side * 3);
@@ -74,6 +76,11 @@ TEST(Hypotheses, FineConvolutionalCellsTrainEndToEndAndAnswerWithTheTopScoredRec
 // Oriented anchors: 2 x 2 cells of 3 rectangles each, 12 in all, the top-scored one answers.
 TEST(Hypotheses, AngleAnchoredCellsTrainEndToEndAndAnswerWithTheTopScoredRectangle) {
   TrainAndAnswer(4, "cell", "grasp_fcn", 96, 3);
+}
+
+// The same on conv4's 4 x 4 cells, each also answering for the grasps that cover its middle.
+TEST(Hypotheses, CoveredAnchoredCellsTrainEndToEndAndAnswerWithTheTopScoredRectangle) {
+  TrainAndAnswer(16, "cell", "grasp_fcn", 96, 3, {"train.hypothesis_cover=1"});
 }
 
 TEST(Hypotheses, ConvolutionalCellsOptionsValidate) {
@@ -119,6 +126,12 @@ TEST(Hypotheses, OptionsValidate) {
       [] { ReadGraspConfig(Config::Load("", {"model.hypotheses=4", "train.hypothesis_score_quality=0.05"})); });
   EXPECT_NE(quality.find("train.hypothesis_score_quality needs train.hypothesis_assign cell"), std::string::npos)
       << quality;
+  EXPECT_EQ(error("train.hypothesis_cover=-0.5"),
+            "--set train.hypothesis_cover=-0.5: train.hypothesis_cover must be in [0, 4] (0: off; f: the share of a "
+            "rectangle that covers cells)");
+  const std::string cover = test::ErrorMessage(
+      [] { ReadGraspConfig(Config::Load("", {"model.hypotheses=4", "train.hypothesis_cover=1"})); });
+  EXPECT_NE(cover.find("train.hypothesis_cover needs train.hypothesis_assign cell"), std::string::npos) << cover;
 }
 
 }  // namespace

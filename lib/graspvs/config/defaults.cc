@@ -70,6 +70,8 @@ train:
                              # answers for the grasps centred in cell k of a grid over the input)
   hypothesis_score_quality: 0  # cell: 0, a cell's score target is 1 when it holds a grasp's centre;
                              # q > 0, exp(-cost / q) of its rectangle's cost to that grasp (its fit)
+  hypothesis_cover: 0        # cell: f > 0, a cell also answers for the grasps whose rectangle, shrunk
+                             # by f, covers its middle (cells between grasps hold none); 0: off
   ensemble: 1                # grasp CNN: N > 1 trains N models (seeds seed .. seed + N - 1, the same
                              # splits) into RUN/member_<k>/; readers of RUN average their outputs
 augment:                    # grasp CNN training crops (data/augment.h); these values: off (the paper)

@@ -36,6 +36,10 @@ std::string GraspTrainConfig::Validate() const {
     return "train.hypothesis_score_quality must be in [0, 10] (0: a cell's score says whether it holds a grasp's centre)";
   if (hypothesis_score_quality > 0 && hypothesis_assign != "cell")
     return "train.hypothesis_score_quality needs train.hypothesis_assign cell";
+  if (!(hypothesis_cover >= 0 && hypothesis_cover <= 4))
+    return "train.hypothesis_cover must be in [0, 4] (0: off; f: the share of a rectangle that covers cells)";
+  if (hypothesis_cover > 0 && hypothesis_assign != "cell")
+    return "train.hypothesis_cover needs train.hypothesis_assign cell";
   if (ensemble < 1 || ensemble > 16) return "train.ensemble must be in [1, 16] (1: one model)";
   if (model.name == "grasp_fcn" && hypothesis_assign != "cell")
     return "train.hypothesis_assign must be cell for grasp_fcn (each of its cells trains toward the grasps centred in it)";
@@ -91,6 +95,7 @@ GraspTrainConfig ReadGraspConfig(const Config& c) {
   g.hypothesis_score_weight = c.Get<double>("train.hypothesis_score_weight");
   g.hypothesis_assign = c.Get<std::string>("train.hypothesis_assign");
   g.hypothesis_score_quality = c.Get<double>("train.hypothesis_score_quality");
+  g.hypothesis_cover = c.Get<double>("train.hypothesis_cover");
   g.ensemble = c.Get<int>("train.ensemble");
 
   g.eval.rule.max_angle_deg = c.Get<double>("eval.max_angle_deg");

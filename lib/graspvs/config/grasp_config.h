@@ -42,6 +42,7 @@ struct GraspTrainConfig {
   double hypothesis_relax = 0.05, hypothesis_score_weight = 0.05;
   std::string hypothesis_assign = "winner";  // train.hypothesis_assign: winner | cell
   double hypothesis_score_quality = 0;       // train.hypothesis_score_quality: cell scores toward their fit
+  double hypothesis_cover = 0;               // train.hypothesis_cover: cells also hold the grasps covering them
   int ensemble = 1;  // train.ensemble: models trained with seeds seed + k and averaged
   EvalOptions eval;
   // Every part's Validate() in the order of the keys, then what ties parts together.

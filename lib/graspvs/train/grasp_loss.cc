@@ -73,8 +73,24 @@ at::Tensor AngleAnchor(const at::Tensor& targets, int anchors) {
   return torch::remainder(torch::round(two_theta * (anchors / (2 * M_PI))), anchors).to(torch::kLong);
 }
 
+at::Tensor CoversCellMiddles(const at::Tensor& targets, int grid, double fraction) {
+  TORCH_CHECK(grid >= 2, "CoversCellMiddles: grid >= 2, got ", grid);
+  TORCH_CHECK(fraction > 0, "CoversCellMiddles: fraction > 0, got ", fraction);
+  const int64_t D = targets.size(-1), G = grid;
+  TORCH_CHECK(targets.dim() == 3 && (D == 5 || D == 6), "CoversCellMiddles: targets [B, P, 5 or 6], got ", targets.sizes());
+  const torch::Tensor mid = (torch::arange(G, targets.options()) + 0.5) * (2.0 / G) - 1;
+  const torch::Tensor mx = mid.repeat({G}).view({1, G * G, 1}), my = mid.repeat_interleave(G).view({1, G * G, 1});
+  const auto at = [&](int i) { return targets.select(2, i).unsqueeze(1); };  // [B, 1, P]
+  const torch::Tensor theta = D == 5 ? at(4) * (M_PI / 2) : torch::atan2(at(5), at(4)) / 2;
+  const torch::Tensor c = torch::cos(theta), s = torch::sin(theta), dx = mx - at(0), dy = my - at(1);
+  // The middle in the rectangle's frame: along the opening (w) and along the plates (h).
+  const torch::Tensor u = dx * c + dy * s, v = dy * c - dx * s;
+  return (u.abs() <= at(2) * (fraction / 2)) & (v.abs() <= at(3) * (fraction / 2));
+}
+
 at::Tensor HypothesesCellLoss(const at::Tensor& pred, const at::Tensor& all_targets, int hypotheses,
-                              double score_weight, const at::Tensor& weights, double quality, int anchors) {
+                              double score_weight, const at::Tensor& weights, double quality, int anchors,
+                              double cover) {
   const int64_t G = HypothesesGrid(hypotheses), A = anchors, K = hypotheses * A;
   TORCH_CHECK(quality >= 0, "HypothesesCellLoss: quality >= 0, got ", quality);
   TORCH_CHECK(G > 1, "HypothesesCellLoss: K must be a square > 1, got ", hypotheses);
@@ -87,7 +103,15 @@ at::Tensor HypothesesCellLoss(const at::Tensor& pred, const at::Tensor& all_targ
   const torch::Tensor ij = ((all_targets.slice(2, 0, 2) + 1) * (G / 2.0)).floor().clamp(0, G - 1).to(torch::kLong);
   torch::Tensor slot = ij.select(2, 1) * G + ij.select(2, 0);  // [B, P]
   if (A > 1) slot = slot * A + AngleAnchor(all_targets, anchors);
-  const torch::Tensor mine = slot.unsqueeze(1) == torch::arange(K, slot.options()).view({1, K, 1});  // [B, K, P]
+  const int64_t B = all_targets.size(0), P = all_targets.size(1);
+  torch::Tensor mine = slot.unsqueeze(1) == torch::arange(K, slot.options()).view({1, K, 1});  // [B, K, P]
+  if (cover > 0) {  // also every positive whose (shrunk) rectangle covers the cell's middle, at its anchor
+    torch::Tensor covers = CoversCellMiddles(all_targets, static_cast<int>(G), cover).unsqueeze(2);  // [B, G G, 1, P]
+    if (A > 1)
+      covers = covers & (AngleAnchor(all_targets, anchors).view({B, 1, 1, P}) ==
+                         torch::arange(A, slot.options()).view({1, 1, A, 1}));
+    mine = mine | covers.reshape({B, K, P});
+  }
   // Each rectangle toward the nearest positive of its own slot; slots without one: no pull.
   const torch::Tensor cost = std::get<0>(torch::where(mine, h.cost, torch::full({}, 1e9, h.cost.options())).min(2));
   const torch::Tensor has = mine.any(2).to(pred.scalar_type());  // [B, K]

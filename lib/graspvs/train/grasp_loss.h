@@ -33,9 +33,18 @@ at::Tensor HypothesesLoss(const at::Tensor& pred, const at::Tensor& all_targets,
 // anchors A > 1 (model.angle_anchors): pred holds K A rectangles, k = cell * A + a, and anchor a
 // of a cell trains toward the cell's positives whose angle is nearest a * 180 / A degrees
 // (AngleAnchor); hypotheses is still the cells' count K.
+// cover f > 0 (train.hypothesis_cover): a cell also holds every positive whose rectangle, shrunk
+// by f about its centre, covers the cell's middle (CoversCellMiddles), so a cell between two
+// grasps or in a ring of them holds none and learns a low score, and a grasp spreads over the
+// cells it lies on (as a grasp-quality map does) instead of living in the one cell of its centre.
 at::Tensor HypothesesCellLoss(const at::Tensor& pred, const at::Tensor& all_targets, int hypotheses,
                               double score_weight, const at::Tensor& weights = {}, double quality = 0,
-                              int anchors = 1);
+                              int anchors = 1, double cover = 0);
+
+// [B, G G, P] bool: whether the middle of cell k of the G x G grid (row-major, codec units) lies
+// inside positive p's rectangle shrunk by `fraction` about its centre (|along w| <= f w / 2,
+// |along h| <= f h / 2). targets [B, P, D], D = 5 or 6 (GraspTargetCodec).
+at::Tensor CoversCellMiddles(const at::Tensor& targets, int grid, double fraction);
 
 // Each target's angle anchor [..] (long): the a in [0, A) whose a * 180 / A degrees is nearest its
 // angle on the half-turn. targets [.., D], D = 5 (theta' = theta / 90 deg) or 6 (cos 2t, sin 2t).

@@ -99,7 +99,7 @@ class GraspTask : public TrainTask {
     if (cfg_.model.hypotheses > 1)  // K rectangles, winner-takes-all or by cell
       return cfg_.hypothesis_assign == "cell"
                  ? HypothesesCellLoss(pred, positives, cfg_.model.hypotheses, cfg_.hypothesis_score_weight, weights_,
-                                      cfg_.hypothesis_score_quality, cfg_.model.angle_anchors)
+                                      cfg_.hypothesis_score_quality, cfg_.model.angle_anchors, cfg_.hypothesis_cover)
                  : HypothesesLoss(pred, positives, cfg_.model.hypotheses, cfg_.hypothesis_relax,
                                   cfg_.hypothesis_score_weight, weights_);
     if (current_.max_targets > 0 || weights_.defined())
