@@ -11,7 +11,7 @@
 #    network is as right in direction at 3 mm as at 80 mm (MSE lets the large pairs dominate).
 # A variant measured and not adopted (docs/sim.md, 2026-12-22): the object off the reference
 # view's centre (scenes.vary_shift 0.12, vary_reference_visible 0.7), farther on-policy starts and
-# bfloat16 training: 101 min instead of about 255, but 36 VS failures on the benchmark instead of 2
+# bfloat16 training: 101 min (this recipe: 104 on idle cores), but 36 VS failures on the benchmark instead of 2
 # (`git show 966f4f8:configs/vs_servo.yaml`).
 # Relief (the object box standing up to 8 cm tall: SETS="scenes.vary_relief_max=0.08"
 # scripts/vs_servo.sh RUN) cut the benchmark's VS failures by a third on a short schedule

@@ -11,7 +11,7 @@
 # label size, the on-policy episodes' outcome) goes to RUN_DIR/rounds.json.
 #
 #   scripts/vs_servo.sh RUN_DIR [CONFIG]        (CONFIG: configs/vs_servo.yaml)
-# Environment: ROUNDS (3: the rounds behind docs/sim.md's benchmark; about 255 min on 2 cores),
+# Environment: ROUNDS (3: the rounds behind docs/sim.md's benchmark; 104 min on 2 cores),
 # ROUND_EPOCHS (1: epochs of each fine-tuning), ROUND_LR (0.0005,
 # cosine), THREADS (2: threads of each training; the dataset and on-policy steps run THREADS processes of
 # one thread, which is faster for them), CHECKPOINT_EVERY (1000: steps between a training's checkpoints, so that a
