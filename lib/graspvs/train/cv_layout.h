@@ -11,8 +11,6 @@ inline std::string CvFoldDir(const std::string& cv_dir, int k) { return cv_dir +
 // Fold k's score, written last: a fold with one is done.
 inline std::string CvFoldScorePath(const std::string& cv_dir, int k) { return CvFoldDir(cv_dir, k) + "/score.json"; }
 // The training / validation split fold k's run used (beside the fold folders).
-inline std::string CvFoldSplitsPath(const std::string& cv_dir, int k) {
-  return cv_dir + "/fold_" + std::to_string(k) + ".splits.json";
-}
+inline std::string CvFoldSplitsPath(const std::string& cv_dir, int k) { return CvFoldDir(cv_dir, k) + ".splits.json"; }
 
 }  // namespace graspvs
