@@ -102,14 +102,14 @@ at::Tensor HypothesesCellLoss(const at::Tensor& pred, const at::Tensor& all_targ
   // then its rectangle, cell * A + its angle's anchor.
   const torch::Tensor ij = ((all_targets.slice(2, 0, 2) + 1) * (G / 2.0)).floor().clamp(0, G - 1).to(torch::kLong);
   torch::Tensor slot = ij.select(2, 1) * G + ij.select(2, 0);  // [B, P]
-  if (A > 1) slot = slot * A + AngleAnchor(all_targets, anchors);
+  const torch::Tensor anchor = A > 1 ? AngleAnchor(all_targets, anchors) : torch::Tensor();  // [B, P]
+  if (A > 1) slot = slot * A + anchor;
   const int64_t B = all_targets.size(0), P = all_targets.size(1);
   torch::Tensor mine = slot.unsqueeze(1) == torch::arange(K, slot.options()).view({1, K, 1});  // [B, K, P]
   if (cover > 0) {  // also every positive whose (shrunk) rectangle covers the cell's middle, at its anchor
     torch::Tensor covers = CoversCellMiddles(all_targets, static_cast<int>(G), cover).unsqueeze(2);  // [B, G G, 1, P]
     if (A > 1)
-      covers = covers & (AngleAnchor(all_targets, anchors).view({B, 1, 1, P}) ==
-                         torch::arange(A, slot.options()).view({1, 1, A, 1}));
+      covers = covers & (anchor.view({B, 1, 1, P}) == torch::arange(A, slot.options()).view({1, 1, A, 1}));
     mine = mine | covers.reshape({B, K, P});
   }
   // Each rectangle toward the nearest positive of its own slot; slots without one: no pull.
