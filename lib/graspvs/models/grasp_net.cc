@@ -1,5 +1,7 @@
 #include "graspvs/models/grasp_net.h"
 
+#include "graspvs/models/cells.h"
+
 namespace graspvs {
 
 const Registry<GraspNet, ModelOptions>& GraspModels() {
@@ -33,12 +35,16 @@ torch::Tensor GraspNetImpl::forward(torch::Tensor x) {
   return head ? head->forward(features.flatten(1)) : CellsForward(features);
 }
 
+at::Tensor CellMiddles(int64_t grid, const at::Tensor& like) {
+  return (torch::arange(grid, like.options()) + 0.5) * (2.0 / grid) - 1;
+}
+
 torch::Tensor GraspNetImpl::CellsForward(const torch::Tensor& features) {
   const torch::Tensor conv = cell_out->forward(torch::relu(cell_conv->forward(features)));  // [B, A (D + 1), G, G]
   const int64_t B = conv.size(0), G = conv.size(2), A = anchors_, D = conv.size(1) / A - 1;
   const torch::Tensor f = conv.view({B, A, D + 1, G, G});
   // The cells' middles in codec units ([-1, 1] across the input); offsets in cells.
-  const torch::Tensor middle = (torch::arange(G, f.options()) + 0.5) * (2.0 / G) - 1;
+  const torch::Tensor middle = CellMiddles(G, f);
   const torch::Tensor x = middle.view({1, 1, 1, G}) + f.select(2, 0) * (2.0 / G);  // [B, A, G, G]
   const torch::Tensor y = middle.view({1, 1, G, 1}) + f.select(2, 1) * (2.0 / G);
   const torch::Tensor rects = torch::cat({x.unsqueeze(2), y.unsqueeze(2), f.slice(2, 2, D)}, 2);  // [B, A, D, G, G]

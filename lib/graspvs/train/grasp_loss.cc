@@ -5,6 +5,7 @@
 #include <torch/torch.h>
 
 #include "graspvs/data/grasp_codec.h"
+#include "graspvs/models/cells.h"
 
 namespace graspvs {
 
@@ -78,7 +79,7 @@ at::Tensor CoversCellMiddles(const at::Tensor& targets, int grid, double fractio
   TORCH_CHECK(fraction > 0, "CoversCellMiddles: fraction > 0, got ", fraction);
   const int64_t D = targets.size(-1), G = grid;
   TORCH_CHECK(targets.dim() == 3 && (D == 5 || D == 6), "CoversCellMiddles: targets [B, P, 5 or 6], got ", targets.sizes());
-  const torch::Tensor mid = (torch::arange(G, targets.options()) + 0.5) * (2.0 / G) - 1;
+  const torch::Tensor mid = CellMiddles(G, targets);
   const torch::Tensor mx = mid.repeat({G}).view({1, G * G, 1}), my = mid.repeat_interleave(G).view({1, G * G, 1});
   const auto at = [&](int i) { return targets.select(2, i).unsqueeze(1); };  // [B, 1, P]
   const torch::Tensor theta = D == 5 ? at(4) * (M_PI / 2) : torch::atan2(at(5), at(4)) / 2;
