@@ -18,6 +18,8 @@
 # killed round resumes mid-epoch), GRASPVS (the build/graspvs beside this script), SETS (config
 # overrides for the dataset, every training and every on-policy step, "key=value ...", applied
 # before the script's own; e.g. "scenes.vary_relief_max=0.08" for scenes with relief).
+# Disk: configs/vs_servo.yaml's run writes about 26 GB (the dataset 2.7, each on-policy step up to
+# 8.0); an on-policy step refuses to start, with one message, on a disk with less free than it may write.
 # Resumable: a step whose result exists is skipped, a killed training resumes from its last
 # checkpoint, a killed dataset or on-policy step starts over (they write through DIR.partial).
 set -euo pipefail

@@ -47,5 +47,19 @@ TEST(PartialFolder, ItemsMarkedByAnyPartAreCollectedInOrderThenRenamed) {
   EXPECT_FALSE(fs::exists(g.out()));
 }
 
+// The free-space check asks the disk of the nearest folder that exists, and names out, the need
+// and what is free when the need is more than the disk has.
+TEST(PartialFolder, RequireFreeSpaceRefusesMoreThanTheDiskHas) {
+  test::TempDir tmp;
+  const PartialFolder f(tmp / "not/made/yet");
+  const std::uintmax_t available = fs::space(tmp.path()).available;
+  ASSERT_GT(available, 1000u);
+  f.RequireFreeSpace(1000, "the step");  // no throw
+  const std::string msg = test::ErrorMessage([&] { f.RequireFreeSpace(available + (std::uintmax_t(1) << 50), "the step"); });
+  EXPECT_EQ(msg.rfind(tmp / "not/made/yet: the step needs about ", 0), 0u) << msg;
+  EXPECT_NE(msg.find(" GB free on " + tmp.path()), std::string::npos) << msg;
+  EXPECT_FALSE(fs::exists(tmp / "not"));  // nothing made
+}
+
 }  // namespace
 }  // namespace graspvs

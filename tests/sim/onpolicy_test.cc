@@ -82,6 +82,17 @@ TEST(OnPolicy, WritesTheVisitedStatesWithTheirExactLabels) {
     EXPECT_LT(cv::countNonZero(cv::Mat(diff > 90).reshape(1)), 0.02 * diff.total() * 3);
   }
   EXPECT_EQ(s["pairs"].get<int64_t>(), pairs);
+  // OnPolicyBytes by hand: 3 textures and 3 x (2 + 40 / 4) views at the base's mean view size;
+  // every episode here keeps all it may, so the estimate is near what was written.
+  std::uintmax_t base_views = 0, base_bytes = 0, textures = 0, written = 0;
+  for (const VsScene& sc : base.scenes)
+    for (size_t v = 0; v < sc.views.size(); ++v, ++base_views) base_bytes += fs::file_size(sc.ImagePath(v));
+  for (int e = 0; e < 3; ++e) textures += fs::file_size(base.scenes[e % 2].dir + "/" + base.scenes[e % 2].manifest.texture);
+  EXPECT_EQ(OnPolicyBytes(base, o), textures + 3 * 12 * (base_bytes / base_views));
+  for (const auto& f : fs::recursive_directory_iterator(tmp / "op1"))
+    if (f.is_regular_file() && f.path().extension() == ".png") written += f.file_size();
+  EXPECT_GT(OnPolicyBytes(base, o), 0.7 * written);
+  EXPECT_LT(OnPolicyBytes(base, o), 1.3 * written);
   // Pairs: desired is a Low view, current a visited one; the label is the velocity to the goal.
   const std::vector<VsPair> built = BuildPairs(ds, 0);
   ASSERT_EQ(static_cast<int64_t>(built.size()), pairs);
@@ -157,6 +168,13 @@ TEST(OnPolicy, RefusesBadInputAndLeavesNothing) {
   tmp.Write("full/x.txt", "keep");
   EXPECT_THROW(CollectOnPolicy(base, o, SimConfig(), failing, tmp / "full"), Error);
   EXPECT_TRUE(fs::exists(tmp / "full/x.txt"));
+  // More episodes than the disk holds: refused before the first, nothing made.
+  OnPolicyOptions huge = o;
+  huge.episodes = 1000000, huge.max_iterations = 100000, huge.keep_every = 1;
+  const std::string msg = test::ErrorMessage([&] { CollectOnPolicy(base, huge, SimConfig(), failing, tmp / "big"); });
+  EXPECT_NE(msg.find(tmp / "big: the on-policy step (1000000 episodes) needs about "), std::string::npos) << msg;
+  EXPECT_FALSE(fs::exists(tmp / "big.partial"));
+  EXPECT_FALSE(fs::exists(tmp / "big"));
   o.keep_every = 0;
   EXPECT_EQ(o.Validate().rfind("onpolicy.keep_every", 0), 0u);
   tmp.Write("bad.yaml", "onpolicy:\n  start_sd: \"1 2 3\"\n");

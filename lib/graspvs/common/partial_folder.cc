@@ -1,5 +1,6 @@
 #include "graspvs/common/partial_folder.h"
 
+#include <cstdio>
 #include <filesystem>
 
 #include "graspvs/common/error.h"
@@ -17,6 +18,18 @@ PartialFolder::PartialFolder(const std::string& out_dir)
 void PartialFolder::RefuseNonEmptyOut() const {
   if (fs::exists(out_) && !fs::is_empty(out_))
     throw Error(out_ + " exists and is not empty: choose another --out or remove it");
+}
+
+void PartialFolder::RequireFreeSpace(std::uintmax_t bytes, const std::string& what) const {
+  fs::path dir = fs::absolute(out_);
+  while (!fs::exists(dir) && dir.has_parent_path() && dir != dir.parent_path()) dir = dir.parent_path();
+  std::error_code ec;
+  const fs::space_info space = fs::space(dir, ec);
+  if (ec) return;  // a filesystem that cannot say: the write itself will tell
+  if (space.available >= bytes) return;
+  char msg[128];
+  std::snprintf(msg, sizeof msg, " needs about %.1f GB, %.1f GB free on ", bytes / 1e9, space.available / 1e9);
+  throw Error(out_ + ": " + what + msg + dir.string());
 }
 
 void PartialFolder::Begin() const {

@@ -5,6 +5,7 @@
 // item: `vs-dataset make --nproc N` and `vs-dataset onpolicy --nproc N` split them i mod N.
 #pragma once
 
+#include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -19,6 +20,9 @@ class PartialFolder {
 
   // Error when out exists and is not empty (Begin's first check, for callers that check early).
   void RefuseNonEmptyOut() const;
+  // Error when the disk that will hold out (its nearest existing folder) has less than `bytes`
+  // free: "<out>: <what> needs about X GB, Y GB free", said before hours of work, not after them.
+  void RequireFreeSpace(std::uintmax_t bytes, const std::string& what) const;
   // Refuses an existing non-empty out (Error), then makes a fresh, empty tmp.
   void Begin() const;
   // Error unless Begin made tmp (a part started before its folder, or after it was removed).

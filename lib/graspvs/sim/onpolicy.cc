@@ -132,10 +132,25 @@ nlohmann::json RunEpisode(const VsScene& sc, const OnPolicyOptions& o, const Sim
 
 }  // namespace
 
+std::uintmax_t OnPolicyBytes(const VsDataset& base, const OnPolicyOptions& o) {
+  const std::vector<const VsScene*> scenes = EpisodeScenes(base);
+  std::uintmax_t view_bytes = 0, views = 0, bytes = 0;
+  for (const VsScene* sc : scenes)
+    for (size_t v = 0; v < sc->views.size(); ++v, ++views) view_bytes += fs::file_size(sc->ImagePath(v));
+  for (size_t k = 0; k < scenes.size(); ++k) {  // episodes k, k + scenes, ... copy scene k's texture
+    const std::uintmax_t runs = k < static_cast<size_t>(o.episodes) ? (o.episodes - 1 - k) / scenes.size() + 1 : 0;
+    bytes += runs * fs::file_size(fs::path(scenes[k]->dir) / scenes[k]->manifest.texture);
+  }
+  const std::uintmax_t views_per_episode = o.desired_views + (o.max_iterations + o.keep_every - 1) / o.keep_every;
+  return bytes + (views ? o.episodes * views_per_episode * (view_bytes / views) : 0);
+}
+
 void BeginOnPolicy(const VsDataset& base, const OnPolicyOptions& o, const std::string& out_dir) {
   if (const std::string why = o.Validate(); !why.empty()) throw OptionError(why);
-  EpisodeScenes(base);
-  PartialFolder(out_dir).Begin();
+  const PartialFolder folder(out_dir);
+  folder.RefuseNonEmptyOut();
+  folder.RequireFreeSpace(OnPolicyBytes(base, o), "the on-policy step (" + std::to_string(o.episodes) + " episodes)");
+  folder.Begin();
 }
 
 void RunOnPolicyPart(const VsDataset& base, const OnPolicyOptions& o, const SimConfig& sim,

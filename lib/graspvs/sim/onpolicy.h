@@ -6,6 +6,7 @@
 // not teach. No LibTorch: the controller is a function.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -40,11 +41,17 @@ nlohmann::json CollectOnPolicy(const VsDataset& base, const OnPolicyOptions& o, 
                                const VsController& controller, const std::string& out_dir,
                                const std::function<void(int, int)>& progress = {});
 
+// About what the episodes write: each its scene's texture and as many views as it may keep
+// (desired_views + ceil(max_iterations / keep_every)) at the mean size of the base dataset's views
+// (the same cameras and PNG level). An episode that stops early writes less.
+std::uintmax_t OnPolicyBytes(const VsDataset& base, const OnPolicyOptions& o);
+
 // The same episodes run in parts, by several processes (`vs-dataset onpolicy --nproc N`, as
 // vs_make.h's parts): part p of n runs episodes p, p + n, ...; the assembled folder holds the
 // same files as CollectOnPolicy's when every part's controller gives the same commands (the same
 // model at the same thread count). Begin validates and makes <out_dir>.partial; Finish writes
 // the summary and renames (an episode no part ran is an Error); Abandon removes the rest.
+// Also refuses a disk with less free than OnPolicyBytes (PartialFolder::RequireFreeSpace).
 void BeginOnPolicy(const VsDataset& base, const OnPolicyOptions& o, const std::string& out_dir);
 void RunOnPolicyPart(const VsDataset& base, const OnPolicyOptions& o, const SimConfig& sim,
                      const VsController& controller, const std::string& out_dir, int part, int parts,
