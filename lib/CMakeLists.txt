@@ -27,6 +27,7 @@ add_library(graspvs_core
   graspvs/data/image_io.cc
   graspvs/data/png_decode.cc
   graspvs/data/resize_area.cc
+  graspvs/data/procedural.cc
   graspvs/data/vs_scene.cc
   graspvs/data/vs_dataset.cc
   graspvs/data/vs_make.cc

@@ -20,6 +20,7 @@ add_executable(graspvs_core_tests
   data/cornell_test.cc
   data/splits_test.cc
   data/crops_test.cc
+  data/procedural_test.cc
   data/vs_scene_test.cc
   data/vs_dataset_test.cc
   data/vs_batches_test.cc

@@ -83,7 +83,8 @@ augment:                    # grasp CNN training crops (data/augment.h); these v
   contrast: 0               # gain about the mean uniform in [1 - c, 1 + c]
   saturation: 0             # colour about the grey uniform in [1 - s, 1 + s]
 # The VS dataset generator (graspvs vs-dataset make): real photos laid on the table (z = 0)
-# and seen by a simulated eye-in-hand camera. `kind:path`, kind single | multiple | book | glossy.
+# and seen by a simulated eye-in-hand camera. `kind:path`, kind single | multiple | book | glossy,
+# or leaves:<seed> for a drawn texture (data/procedural.h).
 scenes:
   textures:
     - single:datasets/cornell-sample/pcd0100r.png
@@ -106,6 +107,7 @@ scenes:
     - book:/usr/share/doc/opencv-doc/examples/data/sudoku.png
     - book:/usr/share/doc/opencv-doc/examples/data/home.jpg
     - glossy:/usr/share/doc/opencv-doc/examples/data/starry_night.jpg
+  leaves: 0                 # and this many drawn textures after them: leaves:0 .. leaves:<N-1>
   width_m: 1.0              # texture width on the table (height keeps the photo's aspect)
   background: 96            # grey level of the table outside the texture
   relief_m: 0               # the object box stands on the table as a box this tall, m (0: flat photo)

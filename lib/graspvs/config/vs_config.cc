@@ -60,6 +60,9 @@ VsMakeOptions ReadVsMakeOptions(const Config& c) {
       throw c.Invalid("scenes.textures", std::string("items: ") + e.what());
     }
   }
+  const int leaves = c.Get<int>("scenes.leaves");
+  if (leaves < 0 || leaves > 100000) throw c.Invalid("scenes.leaves", "must be in [0, 100000]");
+  for (int k = 0; k < leaves; ++k) m.scenes.push_back({SceneKind::kLeaves, std::to_string(k)});
   m.table = ReadTableOptions(c);
   m.min_visible = c.Get<double>("scenes.min_visible");
   m.camera = ReadCameraOptions(c);

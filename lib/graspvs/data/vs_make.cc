@@ -9,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "graspvs/data/procedural.h"
 #include "graspvs/common/error.h"
 #include "graspvs/common/partial_folder.h"
 #include "graspvs/common/rng.h"
@@ -36,7 +37,7 @@ int64_t VsMakeOptions::PlannedPairs() const {
 
 VsSceneSpec ParseSceneSpec(const std::string& item) {
   const size_t colon = item.find(':');
-  const std::string kinds = "kind:path with kind single, multiple, book or glossy";
+  const std::string kinds = "kind:path with kind single, multiple, book, glossy or leaves (leaves:<seed>)";
   if (colon == std::string::npos) throw OptionError("expected " + kinds + ", got '" + item + "'");
   VsSceneSpec spec;
   try {
@@ -46,6 +47,7 @@ VsSceneSpec ParseSceneSpec(const std::string& item) {
   }
   spec.path = item.substr(colon + 1);
   if (spec.path.empty()) throw OptionError("'" + item + "' has no path");
+  if (spec.kind == SceneKind::kLeaves) LeavesSeed(spec.path);  // a whole number, checked before any work
   return spec;
 }
 

@@ -19,7 +19,7 @@ struct VsSceneSpec {
   SceneKind kind = SceneKind::kSingle;
   std::string path;
 };
-// "kind:path" (kind single | multiple | book | glossy); throws OptionError.
+// "kind:path" (kind single | multiple | book | glossy | leaves, whose path is a seed: leaves:7); throws OptionError.
 VsSceneSpec ParseSceneSpec(const std::string& item);
 
 // The paper's pose sets: High, Mid, Low (index 0, 1, 2).

@@ -12,6 +12,7 @@
 #include "graspvs/common/error.h"
 #include "graspvs/common/rng.h"
 #include "graspvs/data/cornell.h"
+#include "graspvs/data/procedural.h"
 
 namespace fs = std::filesystem;
 
@@ -46,7 +47,8 @@ SceneKind SceneKindFromString(const std::string& s) {
   if (s == "multiple") return SceneKind::kMultiple;
   if (s == "book") return SceneKind::kBook;
   if (s == "glossy") return SceneKind::kGlossy;
-  throw OptionError("scene kind '" + s + "' must be single, multiple, book or glossy");
+  if (s == "leaves") return SceneKind::kLeaves;
+  throw OptionError("scene kind '" + s + "' must be single, multiple, book, glossy or leaves");
 }
 
 std::string ToString(SceneKind k) {
@@ -55,6 +57,7 @@ std::string ToString(SceneKind k) {
     case SceneKind::kMultiple: return "multiple";
     case SceneKind::kBook: return "book";
     case SceneKind::kGlossy: return "glossy";
+    case SceneKind::kLeaves: return "leaves";
   }
   return "?";
 }
@@ -96,7 +99,9 @@ double ReliefSideShade(int side) {
 
 PlanarScene MakePlanarScene(const std::string& texture_path, SceneKind kind, double width_m,
                             const Pose6& reference, int background) {
-  const cv::Mat texture = ReadImage(texture_path);
+  // leaves:<seed> is drawn (data/procedural.h) at twice a Cornell photo's size.
+  const cv::Mat texture = kind == SceneKind::kLeaves ? DeadLeavesTexture(LeavesSeed(texture_path), {1280, 960})
+                                                     : ReadImage(texture_path);
   PlanarScene s = PlaceTexture(texture, ObjectBox(texture_path, kind, texture.size()), kind, width_m, reference,
                                background);
   s.texture_path = texture_path;

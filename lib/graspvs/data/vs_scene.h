@@ -20,7 +20,7 @@ namespace graspvs {
 class Rng;
 
 // What kind of photo the texture is: it decides the object box and the glossy highlight.
-enum class SceneKind { kSingle, kMultiple, kBook, kGlossy };
+enum class SceneKind { kSingle, kMultiple, kBook, kGlossy, kLeaves };  // kLeaves: drawn, not a photo
 SceneKind SceneKindFromString(const std::string& s);  // throws OptionError
 std::string ToString(SceneKind k);
 
