@@ -147,6 +147,13 @@ TEST(Config, ShippedConfigsValidate) {
   EXPECT_EQ(scenes.vary.height_min, 0.35);  // the range of desired heights...
   EXPECT_EQ(scenes.vary.width_min, 0.4);    // ...and of texture widths
   EXPECT_EQ(scenes.vary.width_max, 1.2);
+  // The unseen scenes of the recipe's Table 6: none of its photos is one the recipe trains on.
+  const VsMakeOptions test_scenes =
+      ReadVsMakeOptions(Config::Load(std::string(GRASPVS_SOURCE_DIR) + "/configs/vs_servo_test.yaml"));
+  EXPECT_EQ(test_scenes.NumScenes(), 44);
+  ASSERT_EQ(test_scenes.scenes.size(), 22u);
+  for (const VsSceneSpec& t : test_scenes.scenes)
+    for (const VsSceneSpec& u : scenes.scenes) EXPECT_NE(t.path, u.path);
 }
 
 }  // namespace
