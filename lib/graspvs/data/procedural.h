@@ -1,6 +1,7 @@
 // Textures made from a seed, for VS scenes beyond the photos at hand: a network that learns the
-// camera's motion from views of a few dozen photos learns those photos; drawn textures of every
-// scale and colour make it learn the motion. No LibTorch.
+// camera's motion from views of a few dozen photos may learn those photos, and drawn textures of
+// every scale were meant to make it learn the motion instead. Measured, they do not help the
+// recipe's model on unseen photos (docs/vs.md, "on unseen scenes"). No LibTorch.
 #pragma once
 
 #include <cstdint>

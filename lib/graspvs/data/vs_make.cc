@@ -9,10 +9,10 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "graspvs/data/procedural.h"
 #include "graspvs/common/error.h"
 #include "graspvs/common/partial_folder.h"
 #include "graspvs/common/rng.h"
+#include "graspvs/data/procedural.h"
 #include "graspvs/data/vs_dataset.h"
 
 namespace fs = std::filesystem;
