@@ -32,8 +32,9 @@ void PartialFolder::RequireFreeSpace(std::uintmax_t bytes, const std::string& wh
   throw Error(out_ + ": " + what + msg + dir.string());
 }
 
-void PartialFolder::Begin() const {
+void PartialFolder::Begin(std::uintmax_t bytes, const std::string& what) const {
   RefuseNonEmptyOut();
+  if (bytes > 0) RequireFreeSpace(bytes, what);
   std::error_code ec;
   fs::remove_all(tmp_, ec);
   fs::create_directories(parts_);

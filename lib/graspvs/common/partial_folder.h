@@ -23,8 +23,9 @@ class PartialFolder {
   // Error when the disk that will hold out (its nearest existing folder) has less than `bytes`
   // free: "<out>: <what> needs about X GB, Y GB free", said before hours of work, not after them.
   void RequireFreeSpace(std::uintmax_t bytes, const std::string& what) const;
-  // Refuses an existing non-empty out (Error), then makes a fresh, empty tmp.
-  void Begin() const;
+  // Refuses an existing non-empty out (Error), then a disk with less than `bytes` free
+  // (RequireFreeSpace, when bytes > 0), then makes a fresh, empty tmp.
+  void Begin(std::uintmax_t bytes = 0, const std::string& what = "") const;
   // Error unless Begin made tmp (a part started before its folder, or after it was removed).
   void RequireBegun() const;
   // Item i is finished; its entry is what Collect returns for it.

@@ -37,7 +37,7 @@ int64_t VsMakeOptions::PlannedPairs() const {
 
 VsSceneSpec ParseSceneSpec(const std::string& item) {
   const size_t colon = item.find(':');
-  const std::string kinds = "kind:path with kind single, multiple, book, glossy or leaves (leaves:<seed>)";
+  const std::string kinds = std::string("kind:path with kind ") + kSceneKinds + " (leaves:<seed>)";
   if (colon == std::string::npos) throw OptionError("expected " + kinds + ", got '" + item + "'");
   VsSceneSpec spec;
   try {

@@ -48,7 +48,7 @@ SceneKind SceneKindFromString(const std::string& s) {
   if (s == "book") return SceneKind::kBook;
   if (s == "glossy") return SceneKind::kGlossy;
   if (s == "leaves") return SceneKind::kLeaves;
-  throw OptionError("scene kind '" + s + "' must be single, multiple, book, glossy or leaves");
+  throw OptionError("scene kind '" + s + "' must be " + kSceneKinds);
 }
 
 std::string ToString(SceneKind k) {

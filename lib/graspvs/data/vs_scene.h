@@ -21,6 +21,7 @@ class Rng;
 
 // What kind of photo the texture is: it decides the object box and the glossy highlight.
 enum class SceneKind { kSingle, kMultiple, kBook, kGlossy, kLeaves };  // kLeaves: drawn, not a photo
+inline constexpr const char* kSceneKinds = "single, multiple, book, glossy or leaves";  // for messages
 SceneKind SceneKindFromString(const std::string& s);  // throws OptionError
 std::string ToString(SceneKind k);
 

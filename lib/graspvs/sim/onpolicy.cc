@@ -147,10 +147,7 @@ std::uintmax_t OnPolicyBytes(const VsDataset& base, const OnPolicyOptions& o) {
 
 void BeginOnPolicy(const VsDataset& base, const OnPolicyOptions& o, const std::string& out_dir) {
   if (const std::string why = o.Validate(); !why.empty()) throw OptionError(why);
-  const PartialFolder folder(out_dir);
-  folder.RefuseNonEmptyOut();
-  folder.RequireFreeSpace(OnPolicyBytes(base, o), "the on-policy step (" + std::to_string(o.episodes) + " episodes)");
-  folder.Begin();
+  PartialFolder(out_dir).Begin(OnPolicyBytes(base, o), "the on-policy step (" + std::to_string(o.episodes) + " episodes)");
 }
 
 void RunOnPolicyPart(const VsDataset& base, const OnPolicyOptions& o, const SimConfig& sim,
