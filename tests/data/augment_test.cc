@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <numeric>
+#include <set>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -135,6 +136,55 @@ TEST(Augment, PhotometricChangesPixelsNotLabels) {
   EXPECT_EQ(labels[0][2].y, CropLabels(im, in, crop)[0][2].y);
 }
 
+// The channel order and the negative, by hand on one pixel; one draw applied to two images
+// changes them alike (a VS pair), about the mean it is given.
+TEST(Augment, ChannelShuffleAndInvertByHandAndOneDrawForTwoImages) {
+  PhotometricDraw d;
+  d.channels = {2, 0, 1};  // out B <- in R, out G <- in B, out R <- in G
+  cv::Mat px(1, 1, CV_8UC3, cv::Scalar(10, 20, 30));
+  ApplyPhotometric(d, 0, &px);
+  EXPECT_EQ(px.at<cv::Vec3b>(0, 0), cv::Vec3b(30, 10, 20));
+  d.invert = true;
+  px = cv::Mat(1, 1, CV_8UC3, cv::Scalar(10, 20, 30));
+  ApplyPhotometric(d, 0, &px);
+  EXPECT_EQ(px.at<cv::Vec3b>(0, 0), cv::Vec3b(225, 245, 235));
+  // Gain 1.5 about the mean 100 with an offset of 10: 80 -> 100 + 1.5 * (80 - 100) + 10 = 80,
+  // 120 -> 140, in both images, whatever their own means.
+  d = {};
+  d.gain = 1.5;
+  d.offset = 10;
+  cv::Mat a(2, 2, CV_8UC3, cv::Scalar::all(80)), b(2, 2, CV_8UC3, cv::Scalar::all(120));
+  ApplyPhotometric(d, 100, &a);
+  ApplyPhotometric(d, 100, &b);
+  EXPECT_EQ(a.at<cv::Vec3b>(1, 1), cv::Vec3b(80, 80, 80));
+  EXPECT_EQ(b.at<cv::Vec3b>(0, 1), cv::Vec3b(140, 140, 140));
+  // Draws: every order of the three channels appears, and invert = p about p of the time.
+  AugmentOptions o;
+  o.channel_shuffle = true;
+  o.invert = 0.25;
+  std::set<std::array<int, 3>> orders;
+  int inverted = 0;
+  for (uint64_t seed = 0; seed < 400; ++seed) {
+    Rng rng(seed);
+    const PhotometricDraw x = DrawPhotometric(o, rng);
+    orders.insert(x.channels);
+    inverted += x.invert;
+    std::array<int, 3> sorted = x.channels;
+    std::sort(sorted.begin(), sorted.end());
+    EXPECT_EQ(sorted, (std::array<int, 3>{0, 1, 2}));
+  }
+  EXPECT_EQ(orders.size(), 6u);
+  EXPECT_NEAR(inverted / 400.0, 0.25, 0.07);
+  // Without them the draw is the three uniforms as before (the grasp recipes' streams hold).
+  o = {};
+  o.brightness = 0.1;
+  Rng r1(7), r2(7);
+  const PhotometricDraw y = DrawPhotometric(o, r1);
+  EXPECT_NEAR(y.offset, (-0.1 + 0.2 * r2.Uniform01()) * 255, 1e-9);
+  EXPECT_EQ(y.channels, (std::array<int, 3>{0, 1, 2}));
+  EXPECT_FALSE(y.invert);
+}
+
 TEST(Augment, OptionsValidate) {
   AugmentOptions a;
   EXPECT_EQ(a.Validate(), "");
@@ -147,6 +197,13 @@ TEST(Augment, OptionsValidate) {
   a = {};
   a.contrast = 1.5;
   EXPECT_EQ(a.Validate(), "augment.contrast must be in [0, 1)");
+  a = {};
+  a.invert = 1.5;
+  EXPECT_EQ(a.Validate(), "augment.invert must be in [0, 1]");
+  a = {};
+  a.channel_shuffle = true;
+  EXPECT_TRUE(a.Photometric());
+  EXPECT_FALSE(a.Geometric());
 }
 
 // The batch carries every positive for the nearest-target loss, padded by the first.

@@ -207,6 +207,27 @@ TEST_F(VsTrain, FineTuneStartsFromAnotherRunsWeights) {
   EXPECT_FALSE(fs::exists(t / "d"));
 }
 
+// augment.* on the pairs: the draws are the (seed, epoch, pair)'s, so a resumed run gives the
+// same losses; and they change what the network sees (other losses than without).
+TEST_F(VsTrain, AugmentedPairsResumeExactly) {
+  test::TempDir t;
+  auto augmented = [&](std::vector<std::string> s) {
+    for (const std::string x : {"augment.flip=true", "augment.channel_shuffle=true", "augment.invert=0.3",
+                                "augment.contrast=0.2"})
+      s.push_back(x);
+    return s;
+  };
+  TrainVs(Config::Load("", augmented(Tiny())), t / "whole");
+  TrainVs(Config::Load("", augmented(Tiny("train.max_steps=3"))), t / "split");
+  ResumeVs(t / "split", {"train.max_steps=0"});
+  TrainVs(Config::Load("", Tiny()), t / "plain");
+  const std::vector<double> ref = Losses(t / "whole"), got = Losses(t / "split"), plain = Losses(t / "plain");
+  ASSERT_EQ(ref.size(), 10u);
+  ASSERT_EQ(got.size(), ref.size());
+  for (size_t i = 0; i < ref.size(); ++i) EXPECT_EQ(got[i], ref[i]) << "step " << i + 1;
+  EXPECT_NE(plain[0], ref[0]);  // the same weights and batch order: only the inputs differ
+}
+
 TEST_F(VsTrain, MeaningfulErrors) {
   test::TempDir t;
   auto message = [&](const std::vector<std::string>& sets) -> std::string {
@@ -223,6 +244,11 @@ TEST_F(VsTrain, MeaningfulErrors) {
   EXPECT_NE(message(Tiny("train.loss=huber")).find("train.loss must be mse or relative, got 'huber'"),
             std::string::npos);
   EXPECT_NE(message(Tiny("train.loss_floor=0")).find("train.loss_floor must be > 0"), std::string::npos);
+  EXPECT_NE(message(Tiny("augment.rotation_deg=90")).find("augment.rotation_deg must be 0 for a VS model"),
+            std::string::npos);
+  EXPECT_NE(message(Tiny("augment.scale_max=1.2")).find("augment.scale_min and augment.scale_max must be 1"),
+            std::string::npos);
+  EXPECT_NE(message(Tiny("augment.invert=2")).find("augment.invert must be in [0, 1]"), std::string::npos);
   EXPECT_NE(message(Tiny("data.root=" + (t / "none"))).find("none: not a folder"), std::string::npos);
   // A grasp checkpoint is not a VS predictor.
   EXPECT_THROW(VsPredictor::FromCheckpoint(t / "nothing"), Error);

@@ -74,14 +74,18 @@ train:
                              # by f, covers its middle (cells between grasps hold none); 0: off
   ensemble: 1                # grasp CNN: N > 1 trains N models (seeds seed .. seed + N - 1, the same
                              # splits) into RUN/member_<k>/; readers of RUN average their outputs
-augment:                    # grasp CNN training crops (data/augment.h); these values: off (the paper)
-  rotation_deg: 0           # rotation uniform in [-r, r] deg (180: any angle)
-  scale_min: 1.0            # content scale uniform in [scale_min, scale_max]
+augment:                    # training inputs (data/augment.h); these values: off (the paper)
+  rotation_deg: 0           # grasp crops: rotation uniform in [-r, r] deg (180: any angle)
+  scale_min: 1.0            # grasp crops: content scale uniform in [scale_min, scale_max]
   scale_max: 1.0
-  flip: false               # mirror left-right with probability 1/2
+  flip: false               # mirror left-right with probability 1/2; a VS pair: both views, and
+                            # up-down too, each with probability 1/2 (the label mirrored with them)
   brightness: 0             # offset uniform in [-b, b] * 255
   contrast: 0               # gain about the mean uniform in [1 - c, 1 + c]
   saturation: 0             # colour about the grey uniform in [1 - s, 1 + s]
+  channel_shuffle: false    # the colour channels in a random order
+  invert: 0                 # the negative image with this probability
+                            # (a VS pair: one draw for both views, so its label holds)
 # The VS dataset generator (graspvs vs-dataset make): real photos laid on the table (z = 0)
 # and seen by a simulated eye-in-hand camera. `kind:path`, kind single | multiple | book | glossy,
 # or leaves:<seed> for a drawn texture (data/procedural.h).

@@ -73,13 +73,7 @@ GraspTrainConfig ReadGraspConfig(const Config& c) {
   g.model.hypotheses = c.Get<int>("model.hypotheses");
   g.model.angle_anchors = c.Get<int>("model.angle_anchors");
 
-  g.augment.rotation_deg = c.Get<double>("augment.rotation_deg");
-  g.augment.scale_min = c.Get<double>("augment.scale_min");
-  g.augment.scale_max = c.Get<double>("augment.scale_max");
-  g.augment.flip = c.Get<bool>("augment.flip");
-  g.augment.brightness = c.Get<double>("augment.brightness");
-  g.augment.contrast = c.Get<double>("augment.contrast");
-  g.augment.saturation = c.Get<double>("augment.saturation");
+  g.augment = ReadAugmentOptions(c);
 
   g.predict.rotations = c.Get<int>("predict.rotations");
   g.predict.mirror = c.Get<bool>("predict.mirror");

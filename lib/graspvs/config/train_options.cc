@@ -56,4 +56,19 @@ TrainOptions ReadTrainOptions(const Config& c) {
   return t;
 }
 
+AugmentOptions ReadAugmentOptions(const Config& c) {
+  AugmentOptions a;
+  a.rotation_deg = c.Get<double>("augment.rotation_deg");
+  a.scale_min = c.Get<double>("augment.scale_min");
+  a.scale_max = c.Get<double>("augment.scale_max");
+  a.flip = c.Get<bool>("augment.flip");
+  a.brightness = c.Get<double>("augment.brightness");
+  a.contrast = c.Get<double>("augment.contrast");
+  a.saturation = c.Get<double>("augment.saturation");
+  a.channel_shuffle = c.Get<bool>("augment.channel_shuffle");
+  a.invert = c.Get<double>("augment.invert");
+  c.Check(a.Validate());
+  return a;
+}
+
 }  // namespace graspvs

@@ -1,10 +1,11 @@
-// The optim.* and train.* keys, shared by the grasp and the VS training configs.
+// The optim.*, train.* and augment.* keys, shared by the grasp and the VS training configs.
 #pragma once
 
 #include <cstdint>
 #include <string>
 
 #include "graspvs/config/config.h"
+#include "graspvs/data/augment.h"
 #include "graspvs/models/precision.h"
 
 namespace graspvs {
@@ -33,5 +34,7 @@ struct TrainOptions {
 // Read and validated (a bad value is a ConfigError naming file, line and key).
 OptimOptions ReadOptimOptions(const Config& c);
 TrainOptions ReadTrainOptions(const Config& c);
+// augment.*: the grasp CNN's crops and the VS pairs (each training config says what it refuses).
+AugmentOptions ReadAugmentOptions(const Config& c);
 
 }  // namespace graspvs

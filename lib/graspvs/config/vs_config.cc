@@ -106,6 +106,11 @@ std::string VsTrainConfig::Validate() const {
     if (!why.empty()) return why;
   if (loss != "mse" && loss != "relative") return "train.loss must be mse or relative, got '" + loss + "'";
   if (!(loss_floor > 0)) return "train.loss_floor must be > 0";
+  if (const std::string why = augment.Validate(); !why.empty()) return why;
+  if (augment.rotation_deg != 0)
+    return "augment.rotation_deg must be 0 for a VS model (a pair is mirrored by augment.flip, not turned)";
+  if (augment.scale_min != 1 || augment.scale_max != 1)
+    return "augment.scale_min and augment.scale_max must be 1 for a VS model (a scaled view is another camera)";
   if (latency_runs < 1) return "eval.latency_runs must be >= 1";
   if (eval_max_pairs < 0) return "eval.max_pairs must be >= 0";
   if (val_max_pairs < 0) return "eval.val_max_pairs must be >= 0";
@@ -139,6 +144,7 @@ VsTrainConfig ReadVsTrainConfig(const Config& c) {
   v.train = ReadTrainOptions(c);
   v.loss = c.Get<std::string>("train.loss");
   v.loss_floor = c.Get<double>("train.loss_floor");
+  v.augment = ReadAugmentOptions(c);
   v.latency_runs = c.Get<int>("eval.latency_runs");
   v.eval_max_pairs = c.Get<int64_t>("eval.max_pairs");
   v.val_max_pairs = c.Get<int64_t>("eval.val_max_pairs");

@@ -44,6 +44,9 @@ struct VsTrainConfig {
   // |label|^2 + loss_floor^2 (output units), so small displacements weigh as much as large ones.
   std::string loss = "mse";
   double loss_floor = 0.3;
+  // augment.flip and the photometric keys, each pair's two views alike (data/vs_batches.h); the
+  // grasp crops' rotation and scale would change the label and are refused.
+  AugmentOptions augment;
   int latency_runs = 50;
   int64_t eval_max_pairs = 0, val_max_pairs = 2000;
   std::string Validate() const;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 #include <opencv2/imgproc.hpp>
 
 #include "graspvs/common/error.h"
@@ -16,6 +17,7 @@ std::string AugmentOptions::Validate() const {
   if (!(brightness >= 0 && brightness < 1)) return "augment.brightness must be in [0, 1)";
   if (!(contrast >= 0 && contrast < 1)) return "augment.contrast must be in [0, 1)";
   if (!(saturation >= 0 && saturation <= 1)) return "augment.saturation must be in [0, 1]";
+  if (!(invert >= 0 && invert <= 1)) return "augment.invert must be in [0, 1]";
   return "";
 }
 
@@ -25,22 +27,46 @@ constexpr double kPi = 3.14159265358979323846;
 
 double UniformIn(Rng& rng, double lo, double hi) { return lo + (hi - lo) * rng.Uniform01(); }
 
-void Photometric(cv::Mat& bgr, const AugmentOptions& a, Rng& rng) {
-  const double offset = UniformIn(rng, -a.brightness, a.brightness) * 255;
-  const double gain = UniformIn(rng, 1 - a.contrast, 1 + a.contrast);
-  const double colour = UniformIn(rng, 1 - a.saturation, 1 + a.saturation);
-  cv::Mat f;
+}  // namespace
+
+PhotometricDraw DrawPhotometric(const AugmentOptions& a, Rng& rng) {
+  PhotometricDraw d;
+  d.offset = UniformIn(rng, -a.brightness, a.brightness) * 255;
+  d.gain = UniformIn(rng, 1 - a.contrast, 1 + a.contrast);
+  d.colour = UniformIn(rng, 1 - a.saturation, 1 + a.saturation);
+  if (a.channel_shuffle) {
+    std::vector<int> c = {0, 1, 2};
+    rng.Shuffle(c);
+    d.channels = {c[0], c[1], c[2]};
+  }
+  if (a.invert > 0) d.invert = rng.Uniform01() < a.invert;
+  return d;
+}
+
+double GreyMean(const cv::Mat& bgr) {
+  cv::Mat f, grey;
   bgr.convertTo(f, CV_32FC3);
+  cv::cvtColor(f, grey, cv::COLOR_BGR2GRAY);
+  return cv::mean(grey)[0];
+}
+
+void ApplyPhotometric(const PhotometricDraw& d, double mean, cv::Mat* bgr) {
+  cv::Mat f;
+  bgr->convertTo(f, CV_32FC3);
   cv::Mat grey;
   cv::cvtColor(f, grey, cv::COLOR_BGR2GRAY);
   cv::cvtColor(grey, grey, cv::COLOR_GRAY2BGR);
-  const double mean = cv::mean(grey)[0];
-  f = grey + (f - grey) * colour;                   // saturation about the grey
-  f = (f - cv::Scalar::all(mean)) * gain + cv::Scalar::all(mean + offset);  // contrast, brightness
-  f.convertTo(bgr, CV_8UC3);  // saturates to [0, 255]
+  f = grey + (f - grey) * d.colour;                                         // saturation about the grey
+  f = (f - cv::Scalar::all(mean)) * d.gain + cv::Scalar::all(mean + d.offset);  // contrast, brightness
+  if (d.channels != std::array<int, 3>{0, 1, 2}) {
+    cv::Mat shuffled(f.size(), f.type());
+    const int from_to[] = {d.channels[0], 0, d.channels[1], 1, d.channels[2], 2};
+    cv::mixChannels(&f, 1, &shuffled, 1, from_to, 3);
+    f = shuffled;
+  }
+  if (d.invert) f = cv::Scalar::all(255) - f;
+  f.convertTo(*bgr, CV_8UC3);  // saturates to [0, 255]
 }
-
-}  // namespace
 
 cv::Mat AugmentedCrop(const cv::Mat& image, const CornellImage& im, const CropInstance& in,
                       const CropOptions& crop, const AugmentOptions& a, uint64_t draw_seed,
@@ -100,7 +126,7 @@ cv::Mat AugmentedCrop(const cv::Mat& image, const CornellImage& im, const CropIn
       labels->push_back(m);
     }
   }
-  if (a.Photometric()) Photometric(out, a, rng);
+  if (a.Photometric()) ApplyPhotometric(DrawPhotometric(a, rng), GreyMean(out), &out);
   return out;
 }
 

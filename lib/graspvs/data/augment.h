@@ -21,6 +21,8 @@ class Mat;
 
 namespace graspvs {
 
+class Rng;
+
 struct AugmentOptions {
   double rotation_deg = 0;  // rotation uniform in [-r, r] degrees (180: any angle)
   double scale_min = 1;     // content scale uniform in [scale_min, scale_max]
@@ -29,9 +31,13 @@ struct AugmentOptions {
   double brightness = 0;    // offset uniform in [-b, b] * 255
   double contrast = 0;      // gain about the crop's mean uniform in [1 - c, 1 + c]
   double saturation = 0;    // colour about the grey uniform in [1 - s, 1 + s]
+  bool channel_shuffle = false;  // the colour channels in a random order (1 of 6)
+  double invert = 0;        // the negative image with this probability
 
   bool Geometric() const { return rotation_deg != 0 || scale_min != 1 || scale_max != 1 || flip; }
-  bool Photometric() const { return brightness != 0 || contrast != 0 || saturation != 0; }
+  bool Photometric() const {
+    return brightness != 0 || contrast != 0 || saturation != 0 || channel_shuffle || invert != 0;
+  }
   bool Enabled() const { return Geometric() || Photometric(); }
   std::string Validate() const;  // empty when valid, else "augment.<key> ..."
 };
@@ -42,6 +48,21 @@ struct AugmentOptions {
 cv::Mat AugmentedCrop(const cv::Mat& image, const CornellImage& im, const CropInstance& instance,
                       const CropOptions& crop, const AugmentOptions& augment, uint64_t draw_seed,
                       std::vector<Corners>* labels);
+
+// One draw of the photometric change, so that it can be applied alike to several images (a VS
+// pair's two views). Draws what `a` enables only: a config without channel_shuffle and invert
+// sees the same stream as before they existed.
+struct PhotometricDraw {
+  double offset = 0, gain = 1, colour = 1;
+  std::array<int, 3> channels{0, 1, 2};  // output channel c takes input channel channels[c]
+  bool invert = false;
+};
+PhotometricDraw DrawPhotometric(const AugmentOptions& a, Rng& rng);
+// Saturation about the grey, contrast about `mean` (grey levels), brightness, then the channel
+// order and the negative; 8-bit BGR in place, saturated to [0, 255].
+void ApplyPhotometric(const PhotometricDraw& d, double mean, cv::Mat* bgr);
+// The grey mean that ApplyPhotometric's contrast turns about when an image stands alone.
+double GreyMean(const cv::Mat& bgr);
 
 // Test-time augmentation (predict.*): the network sees its input window under `rotations`
 // rotations by k * 360 / rotations degrees about the centre (and each of them mirrored too, with

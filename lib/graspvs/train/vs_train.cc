@@ -41,6 +41,7 @@ class VsTask : public TrainTask {
     Rng rng(cfg_.seed * 0x9E3779B97F4A7C15ull + static_cast<uint64_t>(epoch) + 1);
     rng.Shuffle(order);  // a function of (seed, epoch) only: resume sees the same order
     share_.BeginEpoch(order, epoch);  // this rank's part of every global batch (all of it alone)
+    augment_ = {cfg_.augment, Rng::Derive(cfg_.seed ^ 0xA5A5A5A5ull, static_cast<uint64_t>(epoch))};
     next_batch_ = first_batch;
   }
   bool NextLoss(torch::Tensor* loss, int* batch_size) override {
@@ -50,7 +51,7 @@ class VsTask : public TrainTask {
     const int64_t begin = b * plan.local_batch;
     const int64_t end = std::min<int64_t>(begin + plan.local_batch, plan.order.size());
     const auto t0 = std::chrono::steady_clock::now();
-    FillVsBatch(data_.ds, cache_, data_.splits.train, plan.order, begin, end, cfg_.scale, &batch_);
+    FillVsBatch(data_.ds, cache_, data_.splits.train, plan.order, begin, end, cfg_.scale, &batch_, &augment_);
     wait_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const torch::Tensor d = InputTensor(batch_.desired.data(), batch_.size, batch_.height, batch_.width);
     const torch::Tensor c = InputTensor(batch_.current.data(), batch_.size, batch_.height, batch_.width);
@@ -85,6 +86,7 @@ class VsTask : public TrainTask {
   std::shared_ptr<VsNetImpl> model_;
   RankShare share_;  // this process's part of each batch (all of it alone)
   int64_t next_batch_ = 0;
+  VsPairAugment augment_;  // this epoch's draws (augment.*; off: the pairs as rendered)
   VsBatch batch_;
   double wait_ = 0;
 };
