@@ -38,6 +38,22 @@ VsController HalfOfPbvs() {
   return [](const cv::Mat&, const cv::Mat&, const Eigen::Isometry3d& dHc) { return Twist(0.5 * VelocityLabel(dHc)); };
 }
 
+// Episodes over scenes: as many or more episodes than scenes cycle (the recipe's 192 over 192:
+// episode e on scene e, as always); fewer are spread so that a dataset of 60 copies per photo,
+// listed photo by photo, gives each photo its share.
+TEST(OnPolicy, EpisodesCycleOrSpreadOverTheScenes) {
+  for (int e = 0; e < 192; ++e) EXPECT_EQ(EpisodeScene(e, 192, 192), static_cast<size_t>(e));
+  EXPECT_EQ(EpisodeScene(5, 8, 3), 2u);  // 5 mod 3
+  std::vector<int> per_photo(32, 0);
+  for (int e = 0; e < 192; ++e) {
+    const size_t s = EpisodeScene(e, 192, 1920);
+    EXPECT_EQ(s, static_cast<size_t>(10 * e));
+    ++per_photo.at(s / 60);
+  }
+  for (int n : per_photo) EXPECT_EQ(n, 6);
+  EXPECT_EQ(EpisodeScene(2, 3, 10), 6u);  // floor(2 * 10 / 3)
+}
+
 TEST(OnPolicy, WritesTheVisitedStatesWithTheirExactLabels) {
   test::TempDir tmp;
   const VsDataset base = SmallDataset(tmp);

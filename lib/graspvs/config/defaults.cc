@@ -191,7 +191,8 @@ grasp_bench:                # the paper's dynamic-grasping protocol (graspvs gra
   max_error_mm: 10          # the VS must end this close (position)...
   max_error_deg: 3          # ...and this close (each angle) before the grasp
 onpolicy:                   # on-policy VS data (graspvs vs-dataset onpolicy; DAgger, sim/onpolicy.h)
-  episodes: 192             # episode e runs on the dataset's scene e mod scenes
+  episodes: 192             # episode e runs on the dataset's scene e mod scenes (fewer episodes than
+                            # scenes: spread evenly, scene floor(e * scenes / episodes))
   max_iterations: 300       # per episode (10 s at 30 Hz); servo.* stops it sooner
   keep_every: 3             # keep every k-th visited view
   desired_views: 4          # renders of the desired pose: the episode's Low set

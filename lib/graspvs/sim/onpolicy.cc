@@ -65,7 +65,7 @@ std::vector<const VsScene*> EpisodeScenes(const VsDataset& base) {
   return scenes;
 }
 
-// Episode e on scene e mod scenes, from seeds of e alone: its folder in `tmp` and its entry of
+// Episode e on its EpisodeScene, from seeds of e alone: its folder in `tmp` and its entry of
 // summary.json's per_episode (with "converged", which the summary counts).
 nlohmann::json RunEpisode(const VsScene& sc, const OnPolicyOptions& o, const SimConfig& sim,
                           const VsController& controller, int e, const fs::path& tmp, const std::string& prefix) {
@@ -132,14 +132,19 @@ nlohmann::json RunEpisode(const VsScene& sc, const OnPolicyOptions& o, const Sim
 
 }  // namespace
 
+size_t EpisodeScene(int e, int episodes, size_t scenes) {
+  if (static_cast<size_t>(episodes) >= scenes) return static_cast<size_t>(e) % scenes;
+  return static_cast<size_t>(static_cast<uint64_t>(e) * scenes / episodes);
+}
+
 std::uintmax_t OnPolicyBytes(const VsDataset& base, const OnPolicyOptions& o) {
   const std::vector<const VsScene*> scenes = EpisodeScenes(base);
   std::uintmax_t view_bytes = 0, views = 0, bytes = 0;
   for (const VsScene* sc : scenes)
     for (size_t v = 0; v < sc->views.size(); ++v, ++views) view_bytes += fs::file_size(sc->ImagePath(v));
-  for (size_t k = 0; k < scenes.size(); ++k) {  // episodes k, k + scenes, ... copy scene k's texture
-    const std::uintmax_t runs = k < static_cast<size_t>(o.episodes) ? (o.episodes - 1 - k) / scenes.size() + 1 : 0;
-    bytes += runs * fs::file_size(fs::path(scenes[k]->dir) / scenes[k]->manifest.texture);
+  for (int e = 0; e < o.episodes; ++e) {  // each episode copies its scene's texture
+    const VsScene& sc = *scenes[EpisodeScene(e, o.episodes, scenes.size())];
+    bytes += fs::file_size(fs::path(sc.dir) / sc.manifest.texture);
   }
   const std::uintmax_t views_per_episode = o.desired_views + (o.max_iterations + o.keep_every - 1) / o.keep_every;
   return bytes + (views ? o.episodes * views_per_episode * (view_bytes / views) : 0);
@@ -160,7 +165,7 @@ void RunOnPolicyPart(const VsDataset& base, const OnPolicyOptions& o, const SimC
   folder.RequireBegun();
   const std::string prefix = fs::path(folder.out()).filename().string();
   for (int e = part; e < o.episodes; e += parts) {
-    folder.MarkDone(e, RunEpisode(*scenes[e % scenes.size()], o, sim, controller, e, folder.tmp(), prefix));
+    folder.MarkDone(e, RunEpisode(*scenes[EpisodeScene(e, o.episodes, scenes.size())], o, sim, controller, e, folder.tmp(), prefix));
     if (progress) progress(folder.CountDone(), o.episodes);
   }
 }

@@ -30,7 +30,12 @@ struct OnPolicyOptions {
 };
 OnPolicyOptions ReadOnPolicyOptions(const Config& c);
 
-// Episodes over the scenes of `base` (each with a manifest), episode e on scene e mod scenes; the
+// The scene of episode e of `episodes` over `scenes` scenes: e mod scenes when the episodes are
+// as many as the scenes or more, else spread evenly, floor(e * scenes / episodes) (a dataset of
+// many copies per photo lists each photo's copies together: every photo gets its episodes).
+size_t EpisodeScene(int e, int episodes, size_t scenes);
+
+// Episodes over the scenes of `base` (each with a manifest), episode e on EpisodeScene's; the
 // controller runs under sim.robot and sim.servo (its stop rule ends an episode early), frames with
 // sim.photo's variation. Writes out_dir/<name>_e<k>/ (texture.png, Labels.txt, scene.yaml: the
 // desired renders are the Low set, the visited views the High set) through out_dir.partial,
