@@ -184,10 +184,11 @@ class Correlation(nn.Module):
         return torch.stack(out, 1)
 
 
-def _check_vs(width: int, height: int, dropout: float, corr_max_displacement: int, corr_stride: int) -> None:
+def _check_vs(width: int, height: int, dropout: float, corr_max_displacement: int, corr_stride: int,
+              fine_grid: bool = False) -> None:
     """options.cc VsNetOptions::Validate."""
     for key, s in (("width", width), ("height", height)):
-        if s < 1 or trunk_output_side(s, True, True) < 1:
+        if s < 1 or trunk_output_side(s, not fine_grid, True) < 1:
             raise ValueError("model.%s %d leaves no features after conv4 and its pool" % (key, s))
     if not (0 <= dropout < 1):
         raise ValueError("model.dropout must be in [0, 1)")
@@ -196,13 +197,14 @@ def _check_vs(width: int, height: int, dropout: float, corr_max_displacement: in
 
 
 class Vs1(nn.Module):
-    """VS Model 1 (VsDirect): the pair concatenated (6 channels), the trunk with a pool after conv3."""
+    """VS Model 1 (VsDirect): the pair concatenated (6 channels), the trunk with a pool after conv3
+    (without it when fine_grid: model.fine_grid)."""
 
     def __init__(self, width: int = 640, height: int = 360, dropout: float = 0.5,
-                 corr_max_displacement: int = 4, corr_stride: int = 2):
+                 corr_max_displacement: int = 4, corr_stride: int = 2, fine_grid: bool = False):
         super().__init__()
-        _check_vs(width, height, dropout, corr_max_displacement, corr_stride)
-        self.trunk = ConvTrunk(6, True, True)
+        _check_vs(width, height, dropout, corr_max_displacement, corr_stride, fine_grid)
+        self.trunk = ConvTrunk(6, not fine_grid, True)
         self.head = RegressionHead(128 * self.trunk.output_side(width) * self.trunk.output_side(height), 6, dropout)
 
     def forward(self, desired: torch.Tensor, current: torch.Tensor) -> torch.Tensor:
@@ -260,7 +262,7 @@ class Vs4(nn.Module):
 
 VS_CLASSES = {"vs1": Vs1, "vs2": Vs2, "vs3": Vs3, "vs4": Vs4}
 
-_VS_KEYS = ("width", "height", "dropout", "corr_max_displacement", "corr_stride")
+_VS_KEYS = ("width", "height", "dropout", "corr_max_displacement", "corr_stride", "fine_grid")
 _GRASP_KEYS = ("input_size", "dropout", "angle", "hypotheses")
 
 
@@ -278,6 +280,11 @@ def build_model(name: str, options: Mapping[str, Any] = None) -> nn.Module:
                 kw[k] = int(kw[k])
         if "dropout" in kw:
             kw["dropout"] = float(kw["dropout"])
+        if "fine_grid" in kw:
+            kw["fine_grid"] = bool(kw["fine_grid"])
+            if name != "vs1":
+                if kw.pop("fine_grid"):
+                    raise ValueError("model.fine_grid is for vs1 only, not %s" % name)
         return VS_CLASSES[name](**kw)
     raise ValueError("unknown model %r (expected one of %s)" % (name, ", ".join(GRASP_MODELS + VS_MODELS)))
 

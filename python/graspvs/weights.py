@@ -103,7 +103,7 @@ def make_meta(model_name: str, options: Optional[Mapping[str, Any]] = None, *,
         opts = {"width": int(o.get("width", 640)), "height": int(o.get("height", 360)),
                 "dropout": float(o.get("dropout", 0.5)),
                 "corr_max_displacement": int(o.get("corr_max_displacement", 4)),
-                "corr_stride": int(o.get("corr_stride", 2))}
+                "corr_stride": int(o.get("corr_stride", 2)), "fine_grid": bool(o.get("fine_grid", False))}
         shape = [1, 3, opts["height"], opts["width"]]
         meta = {
             "kind": "vs", "model": model_name, "options": opts,

@@ -304,6 +304,10 @@ class NetsTest(unittest.TestCase):
         with self.assertRaises(ValueError):
             nets.build_model("vs4", {"corr_max_displacement": 3, "corr_stride": 2})
         with self.assertRaises(ValueError):
+            nets.build_model("vs2", {"fine_grid": True})
+        fine = nets.build_model("vs1", {"width": 64, "height": 64, "fine_grid": True})  # no pool after conv3
+        self.assertEqual(fine.head.fc1.in_features, 128 * 1 * 1)
+        with self.assertRaises(ValueError):
             nets.build_model("grasp_cnn", {"angle": "degrees"})
 
 
@@ -318,6 +322,7 @@ class WeightsTest(unittest.TestCase):
     def test_round_trip(self):
         cases = [("grasp_cnn", {"angle": "sincos"}), ("grasp_cnn", {"angle": "theta"})]
         cases += [(m, _small_vs_options()) for m in nets.VS_MODELS]
+        cases += [("vs1", dict(_small_vs_options(), fine_grid=True))]
         for i, (name, opts) in enumerate(cases):
             torch.manual_seed(i)
             src = _randomise(nets.build_model(name, opts), seed=i)

@@ -169,6 +169,30 @@ TEST(VsNets, LowerResolution320x180) {
   EXPECT_EQ(full.at("vs4") - CountTrainable(*VsModels().Build("vs4", o)), 4096 * 256);
 }
 
+// model.fine_grid: no pool after conv3, so conv4's map at 320x180 is the paper's 9x4 at 640x360
+// (not 4x1) and the head is the paper's size; at 640x360 19x10.
+TEST(VsNets, Model1FineGrid) {
+  VsNetOptions o;
+  o.width = 320;
+  o.height = 180;
+  o.fine_grid = true;
+  auto net = VsModels().Build("vs1", o);
+  EXPECT_EQ(dynamic_cast<VsDirectImpl&>(*net).FlattenSize(), 9 * 4 * 128);
+  EXPECT_FALSE(dynamic_cast<VsDirectImpl&>(*net).trunk->pool_after_conv3());
+  EXPECT_EQ(CountTrainable(*net), TrainableParameterCounts().at("vs1"));  // same layers, same flatten
+  CheckForward(*net, 320, 180);
+  o.width = 640;
+  o.height = 360;
+  EXPECT_EQ(dynamic_cast<VsDirectImpl&>(*VsModels().Build("vs1", o)).FlattenSize(), 19 * 10 * 128);
+  // Without the pool a smaller image still leaves a cell: 59 is the least side (conv3's map 4).
+  o.width = 58;
+  EXPECT_EQ(o.Validate().rfind("model.width must be >= 59 (got 58", 0), 0u) << o.Validate();
+  o.width = 59;
+  o.height = 59;
+  EXPECT_EQ(o.Validate(), "");
+  CheckForward(*VsModels().Build("vs1", o), 59, 59);
+}
+
 TEST(VsNets, OptionsValidate) {
   EXPECT_EQ(VsNetOptions{}.Validate(), "");
   VsNetOptions o;

@@ -161,6 +161,21 @@ TEST(VsPredictor, Model4OtherCorrelationSettings) {
   EXPECT_LT(MaxRelativeError(fast(p.d, p.c), model->forward(p.d, p.c)), 1e-4);
 }
 
+// Model 1 without the pool after conv3 (model.fine_grid): the engine reads the trunk's pools.
+TEST(VsPredictor, Model1FineGrid) {
+  VsNetOptions o;
+  o.width = 320;
+  o.height = 180;
+  o.fine_grid = true;
+  auto model = RandomisedModel("vs1", o, 11);
+  const auto fast = CompileVsNet(model);
+  const Pair p = RandomPair(2, 320, 180);
+  torch::NoGradGuard no_grad;
+  const torch::Tensor ref = model->forward(p.d, p.c);
+  EXPECT_GT(ref.abs().max().item<double>(), 0.3);
+  EXPECT_LT(MaxRelativeError(fast(p.d, p.c), ref), 1e-4);
+}
+
 TEST(VsPredictor, PredictorFastAndPlainAgree) {
   for (const std::string& name : kModels) {
     SCOPED_TRACE(name);

@@ -48,6 +48,10 @@ class VsTrain : public ::testing::Test {
     if (!extra.empty()) s.push_back(extra);
     return s;
   }
+  static std::vector<std::string> With(std::vector<std::string> sets, const std::string& extra) {
+    sets.push_back(extra);
+    return sets;
+  }
   static std::vector<double> Losses(const std::string& run) {
     std::vector<double> out;
     std::ifstream in(run + "/metrics.jsonl");
@@ -247,6 +251,8 @@ TEST_F(VsTrain, MeaningfulErrors) {
   EXPECT_NE(message(Tiny("augment.rotation_deg=90")).find("augment.rotation_deg must be 0 for a VS model"),
             std::string::npos);
   EXPECT_NE(message(Tiny("augment.scale_max=1.2")).find("augment.scale_min and augment.scale_max must be 1"),
+            std::string::npos);
+  EXPECT_NE(message(With(Tiny("model.name=vs2"), "model.fine_grid=true")).find("model.fine_grid is for vs1 only"),
             std::string::npos);
   EXPECT_NE(message(Tiny("augment.invert=2")).find("augment.invert must be in [0, 1]"), std::string::npos);
   EXPECT_NE(message(Tiny("data.root=" + (t / "none"))).find("none: not a folder"), std::string::npos);

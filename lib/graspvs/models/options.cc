@@ -61,9 +61,9 @@ int VsNetOptions::CorrelationChannels() const {
 std::string VsNetOptions::Validate() const {
   // Every VS model ends in conv4 (3x3, no pad) + pool over a map of 1/32 of the input.
   for (const auto& [key, s] : {std::pair<const char*, int>{"width", width}, {"height", height}})
-    if (s < 1 || TrunkOutputSide(s, true, true) < 1) {
+    if (s < 1 || TrunkOutputSide(s, !fine_grid, true) < 1) {
       int min = 1;
-      while (TrunkOutputSide(min, true, true) < 1) ++min;
+      while (TrunkOutputSide(min, !fine_grid, true) < 1) ++min;
       return std::string("model.") + key + " must be >= " + std::to_string(min) + " (got " +
              std::to_string(s) + ": no features would be left after conv4 and its pool)";
     }

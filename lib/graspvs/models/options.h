@@ -44,6 +44,10 @@ struct VsNetOptions {
   // along x and y, (2 * max / stride + 1)^2 output channels. +-4 cells is +-128 input pixels.
   int corr_max_displacement = 4;
   int corr_stride = 2;
+  // vs1 without the max-pool after conv3 (model.fine_grid): conv4's map twice as fine on each
+  // side, 9x4 cells at 320x180 as the paper's at 640x360, where the pool leaves 4x1 (one row
+  // cannot tell the top's flow from the bottom's: a roll or a depth change from a slide).
+  bool fine_grid = false;
 
   int CorrelationChannels() const;
   std::string Validate() const;  // empty when valid, else "model.<key> ..."

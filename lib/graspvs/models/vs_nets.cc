@@ -31,7 +31,7 @@ torch::Tensor VsDecoderImpl::forward(torch::Tensor x) {
 }
 
 VsDirectImpl::VsDirectImpl(const VsNetOptions& o) {
-  trunk = register_module("trunk", ConvTrunk(TrunkOptions{6, true}));
+  trunk = register_module("trunk", ConvTrunk(TrunkOptions{6, !o.fine_grid}));
   flatten_ = 128 * trunk->OutputSide(o.width) * trunk->OutputSide(o.height);
   head = register_module("head", RegressionHead(flatten_, 6, o.dropout));
 }

@@ -74,7 +74,7 @@ ExportModel LoadExportModel(const std::string& path) {
     m.module = VsModels().Build(v.model_name, v.model);
     m.meta["options"] = {{"width", v.model.width}, {"height", v.model.height}, {"dropout", v.model.dropout},
                          {"corr_max_displacement", v.model.corr_max_displacement},
-                         {"corr_stride", v.model.corr_stride}};
+                         {"corr_stride", v.model.corr_stride}, {"fine_grid", v.model.fine_grid}};
     m.meta["inputs"] = {Input("desired", v.model.height, v.model.width), Input("current", v.model.height, v.model.width)};
     m.meta["output"] = {{"name", "velocity"}, {"dims", 6}, {"scale", v.scale},
                         {"units", "output[0:3] / scale[0] = (vx, vy, vz) in m/s, output[3:6] / scale[1] = "
