@@ -193,40 +193,6 @@ TEST(VsNets, Model1FineGrid) {
   CheckForward(*VsModels().Build("vs1", o), 59, 59);
 }
 
-// DvsFeatures by hand: a grey ramp I* = a u and I = I* + delta give e = delta, Ix = a, Iy = 0, so
-// the six channels at (u, v) are delta a (1, 0, -x, -x y, 1 + x^2, -y), x and y from the centre in
-// half-widths. Equal images give zeros; the colour channels enter as their mean.
-TEST(VsNets, DvsFeaturesByHand) {
-  const int64_t h = 5, w = 8;
-  const double a = 0.1, delta = 0.3;
-  torch::Tensor ramp = (a * torch::arange(w, torch::kDouble)).view({1, 1, 1, w}).expand({1, 3, h, w}).clone();
-  ramp.index_put_({0, 0}, ramp.index({0, 0}) + 0.2);  // colour channels apart, their mean the ramp
-  ramp.index_put_({0, 2}, ramp.index({0, 2}) - 0.2);
-  const torch::Tensor f = DvsFeatures(ramp, ramp + delta);
-  ASSERT_EQ(f.sizes(), (std::vector<int64_t>{1, 6, h, w}));
-  for (int64_t v : {1, 3})
-    for (int64_t u : {1, 2, 6}) {  // inside the border (replicated there: half the gradient)
-      const double x = (u - 3.5) / 4.0, y = (v - 2.0) / 4.0;
-      const double want[6] = {1, 0, -x, -x * y, 1 + x * x, -y};
-      for (int k = 0; k < 6; ++k)
-        EXPECT_NEAR(f[0][k][v][u].item<double>(), delta * a * want[k], 1e-12) << k << " at " << u << ", " << v;
-    }
-  EXPECT_EQ(DvsFeatures(ramp, ramp).abs().max().item<double>(), 0.0);
-}
-
-// model.dvs_features: conv1 takes the 6 feature channels too (6 x 9 x 32 more weights).
-TEST(VsNets, Model1DvsFeatures) {
-  VsNetOptions o;
-  o.width = 320;
-  o.height = 180;
-  const int64_t plain = CountTrainable(*VsModels().Build("vs1", o));
-  o.dvs_features = true;
-  auto net = VsModels().Build("vs1", o);
-  EXPECT_TRUE(dynamic_cast<VsDirectImpl&>(*net).dvs_features());
-  EXPECT_EQ(CountTrainable(*net) - plain, 6 * 9 * 32);
-  CheckForward(*net, 320, 180);
-}
-
 TEST(VsNets, OptionsValidate) {
   EXPECT_EQ(VsNetOptions{}.Validate(), "");
   VsNetOptions o;

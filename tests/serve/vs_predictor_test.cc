@@ -176,22 +176,6 @@ TEST(VsPredictor, Model1FineGrid) {
   EXPECT_LT(MaxRelativeError(fast(p.d, p.c), ref), 1e-4);
 }
 
-// vs1 with model.dvs_features has no fast path: the engine refuses it (rather than run the
-// trunk without the features) and the predictor runs the module.
-TEST(VsPredictor, Model1DvsFeaturesRunsTheModule) {
-  VsNetOptions o;
-  o.width = 320;
-  o.height = 180;
-  o.dvs_features = true;
-  auto model = RandomisedModel("vs1", o, 12);
-  EXPECT_THROW(CompileVsNet(model), c10::Error);
-  VsPredictor fast = VsPredictor::Untrained("vs1", o), plain = VsPredictor::Untrained("vs1", o, false);
-  const Pair p = RandomPair(1, 320, 180);
-  const auto a = fast.PredictInputs(p.desired.data(), p.current.data(), 1);
-  const auto b = plain.PredictInputs(p.desired.data(), p.current.data(), 1);
-  for (int j = 0; j < 6; ++j) EXPECT_EQ(a[0][j], b[0][j]) << j;
-}
-
 TEST(VsPredictor, PredictorFastAndPlainAgree) {
   for (const std::string& name : kModels) {
     SCOPED_TRACE(name);

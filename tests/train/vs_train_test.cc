@@ -254,8 +254,6 @@ TEST_F(VsTrain, MeaningfulErrors) {
             std::string::npos);
   EXPECT_NE(message(With(Tiny("model.name=vs2"), "model.fine_grid=true")).find("model.fine_grid is for vs1 only"),
             std::string::npos);
-  EXPECT_NE(message(With(Tiny("model.name=vs3"), "model.dvs_features=true")).find("model.dvs_features is for vs1 only"),
-            std::string::npos);
   EXPECT_NE(message(Tiny("augment.invert=2")).find("augment.invert must be in [0, 1]"), std::string::npos);
   EXPECT_NE(message(Tiny("data.root=" + (t / "none"))).find("none: not a folder"), std::string::npos);
   // A grasp checkpoint is not a VS predictor.

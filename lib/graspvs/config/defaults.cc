@@ -32,7 +32,6 @@ model:
   corr_max_displacement: 4  # vs4: correlation displacements +-max feature cells...
   corr_stride: 2            # ...in steps of stride ((2 max / stride + 1)^2 channels)
   fine_grid: false          # vs1: no pool after conv3 (conv4's map 9x4 at 320x180, not 4x1)
-  dvs_features: false       # vs1: 6 more input channels, the grey error times the DVS interaction rows
 optim:
   name: nadam
   lr: 0.002

@@ -102,7 +102,6 @@ std::string VsTrainConfig::Validate() const {
   if (!IsVsModelName(model_name)) return "model.name must be vs1, vs2, vs3 or vs4";
   if (model.fine_grid && model_name != "vs1")
     return "model.fine_grid is for vs1 only (Models 2-4 have no pool after conv3 to drop), not " + model_name;
-  if (model.dvs_features && model_name != "vs1") return "model.dvs_features is for vs1 only, not " + model_name;
   if (!(scale[0] > 0)) return "model.linear_scale must be > 0";
   if (!(scale[1] > 0)) return "model.angular_scale must be > 0";
   for (const std::string& why : {optim.Validate(), train.Validate()})
@@ -142,7 +141,6 @@ VsTrainConfig ReadVsTrainConfig(const Config& c) {
   v.model.corr_max_displacement = c.Get<int>("model.corr_max_displacement");
   v.model.corr_stride = c.Get<int>("model.corr_stride");
   v.model.fine_grid = c.Get<bool>("model.fine_grid");
-  v.model.dvs_features = c.Get<bool>("model.dvs_features");
   v.scale = {c.Get<double>("model.linear_scale"), c.Get<double>("model.angular_scale")};
 
   v.optim = ReadOptimOptions(c);

@@ -48,11 +48,6 @@ struct VsNetOptions {
   // side, 9x4 cells at 320x180 as the paper's at 640x360, where the pool leaves 4x1 (one row
   // cannot tell the top's flow from the bottom's: a roll or a depth change from a slide).
   bool fine_grid = false;
-  // vs1 with the direct visual-servoing features beside the two images (model.dvs_features):
-  // the grey error e = I - I* times each row of the photometric interaction matrix (the image
-  // gradient and the pixel's coordinates: DvsFeatures in vs_nets.h), 6 more input channels, so
-  // the products a rotation's flow is made of are given, not left to ReLU layers to approximate.
-  bool dvs_features = false;
 
   int CorrelationChannels() const;
   std::string Validate() const;  // empty when valid, else "model.<key> ..."

@@ -30,37 +30,14 @@ torch::Tensor VsDecoderImpl::forward(torch::Tensor x) {
   return head->forward(x.flatten(1));
 }
 
-torch::Tensor DvsFeatures(const torch::Tensor& desired, const torch::Tensor& current) {
-  const torch::Tensor d = desired.mean(1, true), c = current.mean(1, true);
-  const torch::Tensor e = c - d;
-  const torch::Tensor g = F::pad(0.5 * (c + d), F::PadFuncOptions({1, 1, 1, 1}).mode(torch::kReplicate));
-  const int64_t h = d.size(2), w = d.size(3);
-  using torch::indexing::Slice;
-  const torch::Tensor ix = 0.5 * (g.index({Slice(), Slice(), Slice(1, h + 1), Slice(2, w + 2)}) -
-                                  g.index({Slice(), Slice(), Slice(1, h + 1), Slice(0, w)}));
-  const torch::Tensor iy = 0.5 * (g.index({Slice(), Slice(), Slice(2, h + 2), Slice(1, w + 1)}) -
-                                  g.index({Slice(), Slice(), Slice(0, h), Slice(1, w + 1)}));
-  const double half = 0.5 * static_cast<double>(w);
-  const auto opts = d.options();
-  const torch::Tensor x = ((torch::arange(w, opts) - 0.5 * (w - 1)) / half).view({1, 1, 1, w});
-  const torch::Tensor y = ((torch::arange(h, opts) - 0.5 * (h - 1)) / half).view({1, 1, h, 1});
-  const torch::Tensor rows[6] = {ix, iy, -(x * ix + y * iy), -(x * y * ix + (1 + y * y) * iy),
-                                 (1 + x * x) * ix + x * y * iy, x * iy - y * ix};
-  std::vector<torch::Tensor> out;
-  for (const auto& r : rows) out.push_back(e * r);
-  return torch::cat(out, 1);
-}
-
-VsDirectImpl::VsDirectImpl(const VsNetOptions& o) : dvs_features_(o.dvs_features) {
-  trunk = register_module("trunk", ConvTrunk(TrunkOptions{o.dvs_features ? 12 : 6, !o.fine_grid}));
+VsDirectImpl::VsDirectImpl(const VsNetOptions& o) {
+  trunk = register_module("trunk", ConvTrunk(TrunkOptions{6, !o.fine_grid}));
   flatten_ = 128 * trunk->OutputSide(o.width) * trunk->OutputSide(o.height);
   head = register_module("head", RegressionHead(flatten_, 6, o.dropout));
 }
 
 torch::Tensor VsDirectImpl::forward(torch::Tensor desired, torch::Tensor current) {
-  torch::Tensor in = dvs_features_ ? torch::cat({desired, current, DvsFeatures(desired, current)}, 1)
-                                   : torch::cat({desired, current}, 1);
-  return head->forward(trunk->forward(in).flatten(1));
+  return head->forward(trunk->forward(torch::cat({desired, current}, 1)).flatten(1));
 }
 
 VsSharedEncoderImpl::VsSharedEncoderImpl(const VsNetOptions& o) {

@@ -35,15 +35,6 @@ class VsDecoderImpl : public torch::nn::Module {
 };
 TORCH_MODULE(VsDecoder);
 
-// The direct visual-servoing features of a pair ([B, 3, H, W] each, normalised RGB): with the
-// grey images I* (desired) and I (current), e = I - I*, the gradient (Ix, Iy) of (I + I*) / 2
-// (central differences, the ESM choice) and x, y the pixel's coordinates from the image centre
-// in half-widths, the six channels e * L_k, L_k the rows of the photometric interaction matrix
-// at unit depth (Collewet and Marchand 2011): Ix, Iy, -(x Ix + y Iy), -(x y Ix + (1 + y^2) Iy),
-// (1 + x^2) Ix + x y Iy, x Iy - y Ix. Their sums over the image are DVS's gradient of the
-// error; a network gets them per pixel. [B, 6, H, W].
-torch::Tensor DvsFeatures(const torch::Tensor& desired, const torch::Tensor& current);
-
 // Model 1, direct regression: the two images concatenated on channels (6 in), then the grasp
 // CNN's layers with a max-pool after conv3 too: 640x360 -> 320x180 -> 160x90 -> 80x45 -> 40x22
 // -> 20x11 -> 18x9 -> 9x4, so the flatten is 9 * 4 * 128 = 4,608 as in the grasp CNN.
@@ -52,14 +43,12 @@ class VsDirectImpl : public VsNetImpl {
   explicit VsDirectImpl(const VsNetOptions& options = {});
   torch::Tensor forward(torch::Tensor desired, torch::Tensor current) override;
   int64_t FlattenSize() const { return flatten_; }
-  bool dvs_features() const { return dvs_features_; }
 
   ConvTrunk trunk{nullptr};
   RegressionHead head{nullptr};
 
  private:
   int64_t flatten_ = 0;
-  bool dvs_features_ = false;
 };
 
 // Model 2, one shared encoder and two decoders: the concatenated pair (6 channels) through

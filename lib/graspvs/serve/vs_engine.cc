@@ -94,7 +94,6 @@ class VsEngine {
     torch::NoGradGuard no_grad;
     // Each branch mirrors its module's forward (tests/serve/vs_predictor_test.cc checks them).
     if (const auto* m = dynamic_cast<const VsDirectImpl*>(model.get())) {
-      TORCH_CHECK(!m->dvs_features(), "vs engine: no fast path for vs1 with model.dvs_features");
       name_ = "vs1";
       joint_ = std::make_unique<ConvChain>(FoldTrunk(*m->trunk), options, "vs1 trunk");
       direct_head_ = SnapshotHead(*m->head);

@@ -27,7 +27,7 @@ VsPredictor MakeVsPredictor(std::shared_ptr<VsNetImpl> model, const std::string&
   impl->options = options;
   impl->name = name;
   impl->scale = scale;
-  if (fast && !options.dvs_features)  // no fast path for it yet: the module itself
+  if (fast)
     impl->forward = CompileVsNet(model);
   else
     impl->forward = [model](const torch::Tensor& d, const torch::Tensor& c) { return model->forward(d, c); };
