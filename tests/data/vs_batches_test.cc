@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <set>
@@ -18,17 +19,23 @@
 namespace graspvs {
 namespace {
 
-// One scene of three hand-made 64x36 views, each a flat colour, at known poses: view 1 is view
-// 0 moved 2 cm along the base x axis, view 2 is view 0 turned 10 degrees about the optical axis.
-void WriteScene(const test::TempDir& tmp) {
+// A scene folder "s" of three 64x36 views at the poses of `labels` (Labels.txt lines), view i
+// drawn by view(i).
+void WriteThreeViews(const test::TempDir& tmp, const std::string& labels, const std::function<cv::Mat(int)>& view) {
   std::filesystem::create_directories(tmp / "s");
-  tmp.Write("s/Labels.txt",
-            "0 0.30 0.30 0.50 180 0 90\n"
-            "1 0.32 0.30 0.50 180 0 90\n"
-            "2 0.30 0.30 0.50 180 0 100\n");
+  tmp.Write("s/Labels.txt", labels);
+  for (int i = 0; i < 3; ++i) cv::imwrite(tmp / ("s/" + std::to_string(i) + ".png"), view(i));
+}
+
+// One scene of three hand-made views, each a flat colour, at known poses: view 1 is view 0
+// moved 2 cm along the base x axis, view 2 is view 0 turned 10 degrees about the optical axis.
+void WriteScene(const test::TempDir& tmp) {
   const cv::Scalar colours[3] = {{10, 20, 30}, {200, 100, 0}, {0, 255, 128}};
-  for (int i = 0; i < 3; ++i)
-    cv::imwrite(tmp / ("s/" + std::to_string(i) + ".png"), cv::Mat(36, 64, CV_8UC3, colours[i]));
+  WriteThreeViews(tmp,
+                  "0 0.30 0.30 0.50 180 0 90\n"
+                  "1 0.32 0.30 0.50 180 0 90\n"
+                  "2 0.30 0.30 0.50 180 0 100\n",
+                  [&](int i) { return cv::Mat(36, 64, CV_8UC3, colours[i]); });
 }
 
 int ViewOf(const VsDataset& ds, int n) {
@@ -152,20 +159,20 @@ TEST(VsBatches, MirroredViewsAreTheViewsOfTheMirroredTableWithTheMirroredLabel) 
   EXPECT_EQ(both, (std::array<double, 6>{-1, -2, 3, -4, -5, 6}));
 }
 
-// A scene of three 64x36 views that a mirror changes (gradients and a bright corner).
+// A scene of three views that a mirror changes (gradients and a bright corner).
 void WriteGradientScene(const test::TempDir& tmp) {
-  std::filesystem::create_directories(tmp / "s");
-  tmp.Write("s/Labels.txt",
-            "0 0.30 0.30 0.50 180 0 90\n"
-            "1 0.32 0.31 0.49 181 -1 92\n"
-            "2 0.29 0.30 0.51 179 1 88\n");
-  for (int i = 0; i < 3; ++i) {
-    cv::Mat m(36, 64, CV_8UC3);
-    for (int y = 0; y < 36; ++y)
-      for (int x = 0; x < 64; ++x) m.at<cv::Vec3b>(y, x) = cv::Vec3b(3 * x + 10 * i, 6 * y, 40 * i + x + y);
-    cv::rectangle(m, cv::Rect(2 + i, 2, 8, 6), cv::Scalar(255, 255, 255), cv::FILLED);
-    cv::imwrite(tmp / ("s/" + std::to_string(i) + ".png"), m);
-  }
+  WriteThreeViews(tmp,
+                  "0 0.30 0.30 0.50 180 0 90\n"
+                  "1 0.32 0.31 0.49 181 -1 92\n"
+                  "2 0.29 0.30 0.51 179 1 88\n",
+                  [](int i) {
+                    cv::Mat m(36, 64, CV_8UC3);
+                    for (int y = 0; y < 36; ++y)
+                      for (int x = 0; x < 64; ++x)
+                        m.at<cv::Vec3b>(y, x) = cv::Vec3b(3 * x + 10 * i, 6 * y, 40 * i + x + y);
+                    cv::rectangle(m, cv::Rect(2 + i, 2, 8, 6), cv::Scalar(255, 255, 255), cv::FILLED);
+                    return m;
+                  });
 }
 
 // Augmented pairs: each pair's two views get the same mirror (all four appear over seeds) and its

@@ -41,6 +41,8 @@ class VsTask : public TrainTask {
     Rng rng(cfg_.seed * 0x9E3779B97F4A7C15ull + static_cast<uint64_t>(epoch) + 1);
     rng.Shuffle(order);  // a function of (seed, epoch) only: resume sees the same order
     share_.BeginEpoch(order, epoch);  // this rank's part of every global batch (all of it alone)
+    // The augmentation's own stream (the XOR keeps it apart from the order's and the weights'
+    // streams of the same seed): a function of (seed, epoch), so resume redraws the same.
     augment_ = {cfg_.augment, Rng::Derive(cfg_.seed ^ 0xA5A5A5A5ull, static_cast<uint64_t>(epoch))};
     next_batch_ = first_batch;
   }
