@@ -280,11 +280,10 @@ def build_model(name: str, options: Mapping[str, Any] = None) -> nn.Module:
                 kw[k] = int(kw[k])
         if "dropout" in kw:
             kw["dropout"] = float(kw["dropout"])
-        if "fine_grid" in kw:
-            kw["fine_grid"] = bool(kw["fine_grid"])
+        if bool(kw.pop("fine_grid", False)):  # Vs1's argument alone (its default: False)
             if name != "vs1":
-                if kw.pop("fine_grid"):
-                    raise ValueError("model.fine_grid is for vs1 only, not %s" % name)
+                raise ValueError("model.fine_grid is for vs1 only, not %s" % name)
+            kw["fine_grid"] = True
         return VS_CLASSES[name](**kw)
     raise ValueError("unknown model %r (expected one of %s)" % (name, ", ".join(GRASP_MODELS + VS_MODELS)))
 
