@@ -74,6 +74,9 @@ TEST(Config, ErrorsNameFileLineAndKey) {
   EXPECT_EQ(ErrorOf("", {"train.epochs=0"}), "--set train.epochs=0: train.epochs must be >= 1");
   EXPECT_EQ(ErrorOf("train:\n  precision: float16\n"),
             "c.yaml:2: train.precision must be float32, bfloat16 or auto, not 'float16'");
+  EXPECT_EQ(ErrorOf("", {"train.device=gpu"}), "--set train.device=gpu: train.device must be cpu, cuda or cuda:N, not 'gpu'");
+  EXPECT_EQ(ErrorOf("train:\n  device: 'cuda:'\n"), "c.yaml:2: train.device must be cpu, cuda or cuda:N, not 'cuda:'");
+  EXPECT_EQ(ErrorOf("", {"train.device=cuda:x"}), "--set train.device=cuda:x: train.device must be cpu, cuda or cuda:N, not 'cuda:x'");
   EXPECT_EQ(ErrorOf("", {"train.select=best"}), "--set train.select=best: train.select must be val or last, not 'best'");
   EXPECT_EQ(ErrorOf("", {"train"}), "--set train: expected key=value");
   EXPECT_EQ(ErrorOf("", {"train=3"}), "--set train=3: 'train' is a section");
@@ -87,6 +90,11 @@ TEST(Config, ErrorsNameFileLineAndKey) {
   // A list or map as a key is YAML but no key (found by fuzz_config).
   EXPECT_EQ(ErrorOf("[seed]: 1\n"), "c.yaml:1: a key must be a plain name, not a list or map");
   EXPECT_EQ(ErrorOf("train:\n  {epochs: 1}: 2\n"), "c.yaml:2: a key must be a plain name, not a list or map");
+}
+
+TEST(Config, DeviceNames) {
+  for (const char* ok : {"cpu", "cuda", "cuda:0", "cuda:12"}) EXPECT_TRUE(IsDeviceName(ok)) << ok;
+  for (const char* bad : {"", "CPU", "gpu", "cuda:", "cuda:123", "cuda:-1", "cuda0", "mps"}) EXPECT_FALSE(IsDeviceName(bad)) << bad;
 }
 
 TEST(Config, DumpRoundTripsThroughFromYaml) {

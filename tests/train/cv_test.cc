@@ -2,6 +2,7 @@
 #include "graspvs/train/cv.h"
 
 #include <gtest/gtest.h>
+#include <torch/cuda.h>
 
 #include <filesystem>
 #include <fstream>
@@ -211,6 +212,11 @@ TEST_F(Cv, BadInputFailsBeforeAnyTraining) {
   t.Write("small/z.txt", "100 0 a\n101 0 a\n102 1 b\n103 1 b\n104 2 c\n");
   EXPECT_NE(error_of(Tiny().With({"data.root=" + (t / "small")}), {2, "ow", ""}).find("z.txt"), std::string::npos);
   EXPECT_NE(error_of(Tiny().With({"model.name=vs1"}), {2, "ow", ""}).find("VS model"), std::string::npos);
+  if (!torch::cuda::is_available()) {  // a device the folds cannot train on: nothing written at all
+    EXPECT_NE(error_of(Tiny().With({"train.device=cuda"}), {2, "ow", ""}).find("train.device is cuda, but"),
+              std::string::npos);
+    EXPECT_FALSE(fs::exists(t / "bad"));
+  }
 }
 
 }  // namespace

@@ -11,6 +11,9 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include <torch/cuda.h>
+
+#include "graspvs/common/error.h"
 #include "graspvs/serve/runtime.h"
 #include "graspvs/config/config.h"
 #include "graspvs/train/grasp_train.h"
@@ -92,6 +95,28 @@ TEST_F(Resume, BFloat16RoundsTheForwardOnly) {
   const double f32 = Losses(t / "f32").at(0), bf16 = Losses(t / "bf16").at(0);
   EXPECT_NE(f32, bf16);
   EXPECT_NEAR(bf16, f32, 0.02 * f32);
+}
+
+// train.device: cpu is the default's run, loss for loss; cuda trains on a LibTorch that has a
+// GPU and is refused, naming the key and writing nothing, on one without (Debian's).
+TEST_F(Resume, TrainDevice) {
+  test::TempDir t;
+  TrainGrasp(Config::Load("", Tiny("train.max_steps=2")), t / "default");
+  TrainGrasp(Config::Load("", Tiny("train.max_steps=2")).With({"train.device=cpu"}), t / "cpu");
+  EXPECT_EQ(Losses(t / "cpu"), Losses(t / "default"));
+  const Config cuda = Config::Load("", Tiny("train.max_steps=1")).With({"train.device=cuda"});
+  if (torch::cuda::is_available()) {
+    TrainGrasp(cuda, t / "cuda");
+    EXPECT_NEAR(Losses(t / "cuda").at(0), Losses(t / "cpu").at(0), 1e-3 * Losses(t / "cpu").at(0));
+    return;
+  }
+  try {
+    TrainGrasp(cuda, t / "cuda");
+    ADD_FAILURE() << "train.device=cuda trained on a LibTorch without CUDA";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("--set train.device=cuda: train.device is cuda, but this LibTorch sees no CUDA device", 0), 0u) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(t / "cuda"));
 }
 
 // optim.lr_schedule cosine: the rate is a function of the step alone, so a stopped run resumes

@@ -55,6 +55,9 @@ train:
                             # loss stay float32; evaluation float32); fast on AVX-512 BF16 CPUs only,
                             # so auto is bfloat16 there and float32 elsewhere (the log says which)
   init: ""                  # start from these weights (.pt or run folder, same model): fine-tuning
+  device: cpu               # cpu | cuda | cuda:N: where the model, its batches and the optimiser live;
+                            # cuda needs a LibTorch built with CUDA (Debian's is CPU-only: refused
+                            # with a message) and one process (no NCCL here); untested on a GPU
   collective_timeout_s: 300 # data-parallel (--nproc, torchrun variables): how long the ranks wait
                             # to meet and, at most, for one another in a step (a dead rank: at once)
   loss: mse                 # VS models: mse (the paper) | relative: each pair's squared error

@@ -2,6 +2,14 @@
 
 namespace graspvs {
 
+bool IsDeviceName(const std::string& name) {
+  if (name == "cpu" || name == "cuda") return true;
+  if (name.rfind("cuda:", 0) != 0 || name.size() == 5 || name.size() > 7) return false;
+  for (size_t i = 5; i < name.size(); ++i)
+    if (name[i] < '0' || name[i] > '9') return false;
+  return true;
+}
+
 std::string OptimOptions::Validate() const {
   if (name != "nadam" && name != "adam") return "optim.name must be nadam or adam";
   if (!(lr > 0)) return "optim.lr must be > 0";
@@ -22,6 +30,7 @@ std::string TrainOptions::Validate() const {
   if (checkpoint_every < 0) return "train.checkpoint_every must be >= 0";
   if (select != "val" && select != "last") return "train.select must be val or last, not '" + select + "'";
   if (!(collective_timeout_s > 0)) return "train.collective_timeout_s must be > 0";
+  if (!IsDeviceName(device)) return "train.device must be cpu, cuda or cuda:N, not '" + device + "'";
   return "";
 }
 
@@ -49,6 +58,7 @@ TrainOptions ReadTrainOptions(const Config& c) {
   t.select = c.Get<std::string>("train.select");
   t.collective_timeout_s = c.Get<double>("train.collective_timeout_s");
   t.init = c.Get<std::string>("train.init");
+  t.device = c.Get<std::string>("train.device");
   const std::string precision = c.Get<std::string>("train.precision");
   if (!ParsePrecision(precision, &t.precision))
     throw c.Invalid("train.precision", "must be float32, bfloat16 or auto, not '" + precision + "'");

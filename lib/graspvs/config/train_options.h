@@ -28,8 +28,12 @@ struct TrainOptions {
   double collective_timeout_s = 300;  // data-parallel: meeting and every collective
   Precision precision = Precision::kFloat32;  // the training forward's (models/precision.h)
   std::string init = "";  // start from these weights (a .pt or a run folder of the same model); "": fresh
+  std::string device = "cpu";  // cpu | cuda | cuda:N: where the model, its batches and the optimiser live
   std::string Validate() const;  // "" or "train.<key> ..."
 };
+
+// "cpu", "cuda" or "cuda:N" (N one or two digits): LibTorch's device names that train.device takes.
+bool IsDeviceName(const std::string& name);
 
 // Read and validated (a bad value is a ConfigError naming file, line and key).
 OptimOptions ReadOptimOptions(const Config& c);

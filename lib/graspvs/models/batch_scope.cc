@@ -124,7 +124,7 @@ torch::Tensor Dropout(torch::nn::DropoutImpl& drop, const torch::Tensor& x) {
     Rng rng(Rng::Derive(s->dropout_keys[i], static_cast<uint64_t>(call)));
     for (int64_t k = 0; k < per_sample; ++k) *m++ = rng.Uniform01() < p ? 0.f : keep;
   }
-  return x * mask.to(x.dtype());
+  return x * mask.to(x.device(), x.scalar_type());  // drawn on the CPU: the same mask on any device
 }
 
 }  // namespace graspvs

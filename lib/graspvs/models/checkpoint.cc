@@ -12,12 +12,12 @@ namespace fs = std::filesystem;
 
 namespace graspvs {
 
-CheckpointFile OpenCheckpoint(const std::string& path) {
+CheckpointFile OpenCheckpoint(const std::string& path, const torch::Device& device) {
   if (!fs::is_regular_file(path)) throw Error(path + ": no such checkpoint");
   CheckpointFile f;
   f.path = path;
   try {
-    f.archive.load_from(path);
+    f.archive.load_from(path, device);
   } catch (const c10::Error& e) {
     throw Error(path + ": not a graspvs checkpoint (" + e.what_without_backtrace() + ")");
   }

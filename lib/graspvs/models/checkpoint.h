@@ -16,12 +16,14 @@ namespace graspvs {
 
 // A checkpoint opened for reading, its metadata checked. Throws Error naming the path on a
 // missing file, a file that is not a LibTorch archive, or one that is not a graspvs checkpoint.
+// Its tensors are read onto `device` (the CPU unless a trainer on another device resumes), so
+// a checkpoint written on a GPU reads anywhere.
 struct CheckpointFile {
   std::string path;
   torch::serialize::InputArchive archive;
   CheckpointMeta meta;
 };
-CheckpointFile OpenCheckpoint(const std::string& path);
+CheckpointFile OpenCheckpoint(const std::string& path, const torch::Device& device = torch::kCPU);
 
 // A CRC-32 over the names and bytes of a model's parameters and buffers: saved in the metadata
 // ("weights_crc32") and checked on every load, so damaged weight bytes (which LibTorch's archive

@@ -25,16 +25,18 @@ inline const char* ToString(Precision p) { return p == Precision::kBFloat16 ? "b
 
 // The guard below lives in the LibTorch part of the library (precision.cc).
 
-// Autocast on the calling thread for as long as the guard lives (kFloat32: nothing).
+// Autocast on the calling thread for as long as the guard lives (kFloat32: nothing): the CPU's,
+// or with `cuda` the GPU's (train.device cuda; not run here: no GPU).
 class PrecisionGuard {
  public:
-  explicit PrecisionGuard(Precision p);
+  explicit PrecisionGuard(Precision p, bool cuda = false);
   ~PrecisionGuard();
   PrecisionGuard(const PrecisionGuard&) = delete;
   PrecisionGuard& operator=(const PrecisionGuard&) = delete;
 
  private:
   bool active_ = false;
+  bool cuda_ = false;
   bool was_enabled_ = false;
 };
 

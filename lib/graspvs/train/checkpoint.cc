@@ -46,8 +46,8 @@ void SaveCheckpoint(const std::string& path, torch::nn::Module& model,
 }
 
 void RestoreCheckpoint(const std::string& path, torch::nn::Module& model,
-                       torch::optim::Optimizer& optimizer, TrainState& state) {
-  CheckpointFile f = OpenCheckpoint(path);
+                       torch::optim::Optimizer& optimizer, TrainState& state, const torch::Device& device) {
+  CheckpointFile f = OpenCheckpoint(path, device);  // the optimiser's state lands beside its weights
   LoadCheckpointWeights(f, model);
   try {
     torch::serialize::InputArchive optim_archive;
@@ -66,7 +66,7 @@ void RestoreCheckpoint(const std::string& path, torch::nn::Module& model,
   torch::Tensor rng;
   f.archive.read("rng", rng, /*is_buffer=*/true);
   std::lock_guard<std::mutex> lock(CpuGenerator().mutex());
-  CpuGenerator().set_state(rng);
+  CpuGenerator().set_state(rng.to(torch::kCPU));
 }
 
 }  // namespace graspvs

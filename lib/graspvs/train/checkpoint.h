@@ -18,8 +18,10 @@ void SaveCheckpoint(const std::string& path, torch::nn::Module& model,
                     const std::string& config_yaml);
 
 // Loads the model weights, the optimiser's state and learning rate, the counters and the torch
-// RNG state (for resume). Throws Error naming the path on a missing or foreign file.
+// RNG state (for resume), the tensors onto `device` (train.device; the model is already there).
+// Throws Error naming the path on a missing or foreign file.
 void RestoreCheckpoint(const std::string& path, torch::nn::Module& model,
-                       torch::optim::Optimizer& optimizer, TrainState& state);
+                       torch::optim::Optimizer& optimizer, TrainState& state,
+                       const torch::Device& device = torch::kCPU);
 
 }  // namespace graspvs

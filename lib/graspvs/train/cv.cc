@@ -23,6 +23,8 @@
 #include "graspvs/config/grasp_config.h"
 #include "graspvs/train/cv_layout.h"
 #include "graspvs/train/grasp_train.h"
+#include "graspvs/train/launch.h"
+#include "graspvs/train/run.h"
 #include "graspvs/config/vs_config.h"
 
 namespace fs = std::filesystem;
@@ -136,6 +138,8 @@ nlohmann::json ScoreFold(const GraspTrainConfig& g, const CornellDataset& ds, co
 nlohmann::json Run(const Config& cfg, const CvOptions& o, const std::string& out, bool resume,
                    const std::vector<std::string>& models_from = {}) {
   const GraspTrainConfig g = ReadGraspConfig(cfg);
+  // A device the folds' training cannot use fails before the cv folder is written (rescoring trains nothing).
+  if (models_from.empty()) TrainingDevice(cfg, g.train, WorldEnv::FromEnvironment().distributed());
   const CornellDataset ds = LoadCornell(g.data_root);
   const std::string folds_path = out + "/folds.json";
   Folds folds;

@@ -163,8 +163,8 @@ double DataParallel::TakeSyncSeconds() {
   return s;
 }
 
-RankShare::RankShare(DataParallel* dp, int batch_size, uint64_t seed, Precision precision)
-    : dp_(dp), batch_size_(batch_size), seed_(seed), precision_(precision) {
+RankShare::RankShare(DataParallel* dp, int batch_size, uint64_t seed, Precision precision, const torch::Device& device)
+    : dp_(dp), batch_size_(batch_size), seed_(seed), precision_(precision), device_(device) {
   if (dp_) all_reduce_ = [this](torch::Tensor& t) { dp_->AllReduceInPlace(t); };
 }
 
@@ -180,7 +180,7 @@ torch::Tensor RankShare::Forward(int64_t b, const std::vector<int64_t>& samples,
   scope.counted = plan_.counted.at(b);
   for (int64_t id : samples) scope.dropout_keys.push_back(Rng::Derive(dropout_seed_, static_cast<uint64_t>(id)));
   const BatchScopeGuard guard(&scope);
-  const PrecisionGuard precision(precision_);
+  const PrecisionGuard precision(precision_, device_.is_cuda());
   return forward().to(torch::kFloat);
 }
 

@@ -57,7 +57,10 @@ inline bool WritesRunFolder(const DataParallel* dp) { return !dp || dp->rank() =
 // loss. Alone (dp null) the share is the whole batch and the loss is the task's own.
 class RankShare {
  public:
-  RankShare(DataParallel* dp, int batch_size, uint64_t seed, Precision precision = Precision::kFloat32);
+  RankShare(DataParallel* dp, int batch_size, uint64_t seed, Precision precision = Precision::kFloat32,
+            const torch::Device& device = torch::kCPU);
+  // Where the task's model lives (train.device): its batches go there, its outputs come back.
+  const torch::Device& device() const { return device_; }
   // The epoch's order as one process would use it (a function of seed and epoch).
   void BeginEpoch(const std::vector<int64_t>& order, int epoch);
   const ShardPlan& plan() const { return plan_; }
@@ -74,6 +77,7 @@ class RankShare {
   int batch_size_;
   uint64_t seed_;
   Precision precision_;
+  torch::Device device_;
   AllReduceSum all_reduce_;  // dp_'s sum, for batch norm (alive through the backward pass)
   ShardPlan plan_;
   uint64_t dropout_seed_ = 0;

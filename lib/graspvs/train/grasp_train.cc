@@ -34,9 +34,14 @@ class GraspTask : public TrainTask {
  public:
   GraspTask(const GraspTrainConfig& cfg, const CornellDataset& ds, const ImageCache& cache,
             const Splits& splits, DataParallel* dp)
-      : cfg_(cfg), ds_(ds), cache_(cache), share_(dp, cfg.train.batch_size, cfg.seed, cfg.train.precision) {
+      : cfg_(cfg),
+        ds_(ds),
+        cache_(cache),
+        share_(dp, cfg.train.batch_size, cfg.seed, cfg.train.precision, torch::Device(cfg.train.device)) {
     model_ = GraspModels().Build(cfg.model.name, cfg.model);
+    model_->to(share_.device());  // before the optimiser sees its parameters
     weights_ = GraspOutputWeights(cfg.codec.Dims(), cfg.weight_position, cfg.weight_size, cfg.weight_angle);
+    if (weights_.defined()) weights_ = weights_.to(share_.device());
     train_index_ = BuildCropIndex(ds, ImageIndices(ds, splits.train), cfg.crop);
     val_index_ = BuildCropIndex(ds, ImageIndices(ds, splits.val), cfg.crop);
     if (cfg.target == "central")
@@ -79,7 +84,8 @@ class GraspTask : public TrainTask {
   }
   bool NextLoss(torch::Tensor* loss, int* batch_size) override {
     if (!prefetch_->Next(&current_)) return false;  // current_ backs the input until next call
-    const torch::Tensor x = InputTensor(current_.images.data(), current_.size, current_.side, current_.side);
+    const torch::Tensor x =
+        InputTensor(current_.images.data(), current_.size, current_.side, current_.side).to(share_.device());
     const torch::Tensor pred = share_.Forward(current_.index, current_.instances, [&] { return model_->forward(x); });
     *batch_size = share_.plan().global.at(current_.index);
     *loss = share_.Loss(current_.index, pred, [&](int64_t counted) { return CropLoss(pred, counted); });
@@ -92,6 +98,7 @@ class GraspTask : public TrainTask {
         current_.max_targets > 0
             ? torch::from_blob(current_.all_targets.data(), {current_.size, current_.max_targets, current_.dims})
             : torch::from_blob(current_.targets.data(), {current_.size, 1, current_.dims});
+    positives = positives.to(share_.device());
     if (counted < current_.size) {
       pred = pred.narrow(0, 0, counted);
       positives = positives.narrow(0, 0, counted);
@@ -122,7 +129,8 @@ class GraspTask : public TrainTask {
     const int side = cfg_.crop.out_size;
     const GraspForward forward = [this, side](const float* nhwc, int n) {  // the module as it is, eval mode
       torch::InferenceMode guard;
-      const torch::Tensor out = model_->forward(InputTensor(nhwc, n, side, side)).contiguous();
+      const torch::Tensor out =
+          model_->forward(InputTensor(nhwc, n, side, side).to(share_.device())).to(torch::kCPU).contiguous();
       return std::vector<float>(out.data_ptr<float>(), out.data_ptr<float>() + out.numel());
     };
     const CropScore s = ScoreCrops(forward, cfg_.crop, cfg_.codec, ds_, cache_, val_index_, cfg_.eval.rule);
@@ -191,6 +199,7 @@ nlohmann::json Run(const Config& cfg, const GraspTrainConfig& g, const std::stri
 
 nlohmann::json BenchGraspTraining(const Config& cfg, int warmup, int steps) {
   const GraspTrainConfig g = ReadGraspConfig(cfg);
+  TrainingDevice(cfg, g.train, false);
   const CornellDataset ds = LoadCornell(g.data_root);
   const Splits splits = MakeSplits(ds, g.split);
   const ImageCache cache(ds);

@@ -40,6 +40,24 @@ LogFile::~LogFile() {
               sinks.end());
 }
 
+torch::Device TrainingDevice(const Config& cfg, const TrainOptions& t, bool distributed) {
+  const torch::Device device(t.device);  // the name is checked by TrainOptions::Validate
+  if (device.is_cpu()) return device;
+  const int64_t count = torch::cuda::device_count();
+  if (count == 0)
+    throw cfg.Invalid("train.device", "is " + t.device +
+                                          ", but this LibTorch sees no CUDA device (Debian's is built for the CPU "
+                                          "only): use cpu, or a LibTorch built with CUDA on a machine with a GPU");
+  if (device.has_index() && device.index() >= count)
+    throw cfg.Invalid("train.device", "is " + t.device + ", but this machine has " + std::to_string(count) +
+                                          " CUDA device(s), cuda:0 .. cuda:" + std::to_string(count - 1));
+  if (distributed)
+    throw cfg.Invalid("train.device", "is " + t.device +
+                                          ": data-parallel ranks train on the CPU only (Gloo; this build has no "
+                                          "NCCL): use cpu, or one process");
+  return device;
+}
+
 std::unique_ptr<torch::optim::Optimizer> MakeOptimizer(const OptimOptions& o, torch::nn::Module& m) {
   if (o.name == "adam")
     return std::make_unique<torch::optim::Adam>(
@@ -130,14 +148,17 @@ TrainState RunTrainer(TrainTask& task, torch::optim::Optimizer& optimizer, const
                       DataParallel* dp) {
   Trainer trainer(task, optimizer, t.epochs, t.max_steps);
   trainer.SetDataParallel(dp);
+  const torch::Device device(t.device);  // the task built its model there (TrainingDevice checked it)
   if (resume) {
-    RestoreCheckpoint(run_dir + "/checkpoints/last.pt", *task.model(), optimizer, trainer.state());
+    RestoreCheckpoint(run_dir + "/checkpoints/last.pt", *task.model(), optimizer, trainer.state(), device);
     spdlog::info("resumed at epoch {} step {}", trainer.state().epoch, trainer.state().step);
   } else if (!t.init.empty()) {  // fine-tuning: the weights of another run, a fresh optimiser
     const std::string path = ResolveCheckpoint(t.init);
-    LoadCheckpointWeights(path, *task.model());
+    CheckpointFile f = OpenCheckpoint(path, device);
+    LoadCheckpointWeights(f, *task.model());
     spdlog::info("weights from {}", path);
   }
+  if (!device.is_cpu()) spdlog::info("train.device {}", t.device);
   const bool writer = WritesRunFolder(dp);
   if (cfg.Get<std::string>("train.precision") == "auto")
     spdlog::info("train.precision auto: {} (this CPU {} AVX-512 BF16)", ToString(t.precision),
@@ -161,6 +182,7 @@ nlohmann::json RunInWorld(const Config& cfg, const TrainOptions& t, const std::s
                           const std::function<nlohmann::json(const std::string&, const std::function<nlohmann::json()>&)>& folder,
                           const std::function<nlohmann::json(DataParallel*)>& body) {
   const WorldEnv env = WorldEnv::FromEnvironment();
+  TrainingDevice(cfg, t, env.distributed());  // a device this run cannot use fails before any file is written
   if (!env.distributed()) return folder(run_dir, [&] { return body(nullptr); });
   // The ranks meet before rank 0 touches the folder: a refused start leaves nothing behind.
   DataParallel dp(env, std::string(resume ? "resume" : "train") + "\n" + cfg.Dump(), t.collective_timeout_s);

@@ -31,6 +31,11 @@ class LogFile {
   std::shared_ptr<void> sink_;
 };
 
+// train.device as a LibTorch device. Refused (Invalid, naming the key) where this build or this
+// run cannot use it: cuda without a CUDA device (Debian's LibTorch is built for the CPU only),
+// or cuda with data-parallel ranks (their collectives are Gloo's on the CPU; no NCCL here).
+torch::Device TrainingDevice(const Config& cfg, const TrainOptions& t, bool distributed);
+
 std::unique_ptr<torch::optim::Optimizer> MakeOptimizer(const OptimOptions& o, torch::nn::Module& m);
 
 // Runs `body` on a new run folder, holding its lock: refuses a folder that already holds a run

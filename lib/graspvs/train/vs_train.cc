@@ -26,8 +26,12 @@ namespace {
 class VsTask : public TrainTask {
  public:
   VsTask(const VsTrainConfig& cfg, const VsData& data, const VsViewCache& cache, DataParallel* dp)
-      : cfg_(cfg), data_(data), cache_(cache), share_(dp, cfg.train.batch_size, cfg.seed, cfg.train.precision) {
+      : cfg_(cfg),
+        data_(data),
+        cache_(cache),
+        share_(dp, cfg.train.batch_size, cfg.seed, cfg.train.precision, torch::Device(cfg.train.device)) {
     model_ = VsModels().Build(cfg.model_name, cfg.model);
+    model_->to(share_.device());  // before the optimiser sees its parameters
     if (data.splits.train.empty()) throw DataError(data.ds.root + ": the train split has no pair");
   }
 
@@ -55,9 +59,10 @@ class VsTask : public TrainTask {
     const auto t0 = std::chrono::steady_clock::now();
     FillVsBatch(data_.ds, cache_, data_.splits.train, plan.order, begin, end, cfg_.scale, &batch_, &augment_);
     wait_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const torch::Tensor d = InputTensor(batch_.desired.data(), batch_.size, batch_.height, batch_.width);
-    const torch::Tensor c = InputTensor(batch_.current.data(), batch_.size, batch_.height, batch_.width);
-    const torch::Tensor y = torch::from_blob(batch_.targets.data(), {batch_.size, 6});
+    const torch::Device& dev = share_.device();  // the CPU: no copy
+    const torch::Tensor d = InputTensor(batch_.desired.data(), batch_.size, batch_.height, batch_.width).to(dev);
+    const torch::Tensor c = InputTensor(batch_.current.data(), batch_.size, batch_.height, batch_.width).to(dev);
+    const torch::Tensor y = torch::from_blob(batch_.targets.data(), {batch_.size, 6}).to(dev);
     const std::vector<int64_t> pairs(plan.order.begin() + begin, plan.order.begin() + end);
     const torch::Tensor pred = share_.Forward(b, pairs, [&] { return model_->forward(d, c); });
     *batch_size = plan.global.at(b);
@@ -73,8 +78,11 @@ class VsTask : public TrainTask {
     // The module as it is (eval mode), its outputs in SI units as any VsPredictor's.
     const VsForward forward = [this](const VsBatch& b) {
       torch::InferenceMode guard;
-      return VelocitiesFromOutput(model_->forward(InputTensor(b.desired.data(), b.size, b.height, b.width),
-                                                  InputTensor(b.current.data(), b.size, b.height, b.width)),
+      const torch::Device& dev = share_.device();
+      return VelocitiesFromOutput(model_
+                                      ->forward(InputTensor(b.desired.data(), b.size, b.height, b.width).to(dev),
+                                                InputTensor(b.current.data(), b.size, b.height, b.width).to(dev))
+                                      .to(torch::kCPU),
                                   cfg_.scale);
     };
     const VsScore s = ScoreVsPairs(forward, data_.ds, cache_, data_.splits.val, cfg_.scale, cfg_.val_max_pairs);
