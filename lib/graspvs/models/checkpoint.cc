@@ -68,8 +68,8 @@ void LoadCheckpointWeights(CheckpointFile& f, torch::nn::Module& model) {
   }
 }
 
-void LoadCheckpointWeights(const std::string& path, torch::nn::Module& model) {
-  CheckpointFile f = OpenCheckpoint(path);
+void LoadCheckpointWeights(const std::string& path, torch::nn::Module& model, const torch::Device& device) {
+  CheckpointFile f = OpenCheckpoint(path, device);
   LoadCheckpointWeights(f, model);
 }
 

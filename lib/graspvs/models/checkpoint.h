@@ -35,8 +35,10 @@ uint32_t WeightsCrc32(const torch::nn::Module& model);
 std::string CheckpointConfig(const std::string& path);
 std::string CheckpointConfig(CheckpointFile& file);
 
-// Loads the model weights (nothing else). Throws Error naming the path when they do not fit.
-void LoadCheckpointWeights(const std::string& path, torch::nn::Module& model);
+// Loads the model weights (nothing else), read onto `device` (the model's). Throws Error naming
+// the path when they do not fit.
+void LoadCheckpointWeights(const std::string& path, torch::nn::Module& model,
+                           const torch::Device& device = torch::kCPU);
 void LoadCheckpointWeights(CheckpointFile& file, torch::nn::Module& model);
 
 // A --checkpoint argument: a .pt file, or a run folder (its checkpoints/best.pt). An ensemble's

@@ -33,11 +33,11 @@ namespace {
 class GraspTask : public TrainTask {
  public:
   GraspTask(const GraspTrainConfig& cfg, const CornellDataset& ds, const ImageCache& cache,
-            const Splits& splits, DataParallel* dp)
+            const Splits& splits, DataParallel* dp, const torch::Device& device)
       : cfg_(cfg),
         ds_(ds),
         cache_(cache),
-        share_(dp, cfg.train.batch_size, cfg.seed, cfg.train.precision, torch::Device(cfg.train.device)) {
+        share_(dp, cfg.train.batch_size, cfg.seed, cfg.train.precision, device) {
     model_ = GraspModels().Build(cfg.model.name, cfg.model);
     model_->to(share_.device());  // before the optimiser sees its parameters
     weights_ = GraspOutputWeights(cfg.codec.Dims(), cfg.weight_position, cfg.weight_size, cfg.weight_angle);
@@ -163,7 +163,7 @@ Splits NewRunSplits(const Config& cfg, const GraspTrainConfig& g, const CornellD
 // `g` is `cfg` read once by the caller (a bad config fails before anything is written).
 // With `dp`, a rank of a data-parallel world: rank 0 alone writes the run folder.
 nlohmann::json Run(const Config& cfg, const GraspTrainConfig& g, const std::string& run_dir, bool resume,
-                   DataParallel* dp) {
+                   DataParallel* dp, const torch::Device& device) {
   const auto t0 = std::chrono::steady_clock::now();
   const bool writer = WritesRunFolder(dp);
   const std::string splits_path = run_dir + "/splits.json";
@@ -186,9 +186,9 @@ nlohmann::json Run(const Config& cfg, const GraspTrainConfig& g, const std::stri
   const ImageCache cache(ds);
 
   torch::manual_seed(g.seed);  // weights; dropout draws from the same generator
-  GraspTask task(g, ds, cache, splits, dp);
+  GraspTask task(g, ds, cache, splits, dp, device);
   auto optimizer = MakeOptimizer(g.optim, *task.model());
-  const TrainState s = RunTrainer(task, *optimizer, g.optim, g.train, cfg, run_dir, resume, dp);
+  const TrainState s = RunTrainer(task, *optimizer, g.optim, g.train, cfg, run_dir, resume, dp, device);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   spdlog::info("done: {} steps in {:.0f} s; checkpoints in {}/checkpoints", s.step, seconds, run_dir);
   return {{"run", run_dir},     {"steps", s.step},     {"epochs_done", s.epoch},
@@ -199,12 +199,12 @@ nlohmann::json Run(const Config& cfg, const GraspTrainConfig& g, const std::stri
 
 nlohmann::json BenchGraspTraining(const Config& cfg, int warmup, int steps) {
   const GraspTrainConfig g = ReadGraspConfig(cfg);
-  TrainingDevice(cfg, g.train, false);
+  const torch::Device device = TrainingDevice(cfg, g.train, false);
   const CornellDataset ds = LoadCornell(g.data_root);
   const Splits splits = MakeSplits(ds, g.split);
   const ImageCache cache(ds);
   torch::manual_seed(g.seed);
-  GraspTask task(g, ds, cache, splits, nullptr);
+  GraspTask task(g, ds, cache, splits, nullptr, device);
   auto optimizer = MakeOptimizer(g.optim, *task.model());
   const double loader_crops_per_s = task.LoaderCropsPerSecond(2);
   task.model()->train();
@@ -287,7 +287,7 @@ nlohmann::json RunEnsemble(const Config& cfg, const GraspTrainConfig& g, const s
 nlohmann::json TrainGrasp(const Config& cfg, const std::string& run_dir) {
   const GraspTrainConfig g = ReadGraspConfig(cfg);
   if (g.ensemble > 1) return RunEnsemble(cfg, g, run_dir, false);
-  return RunInWorld(cfg, g.train, run_dir, false, NewRun, [&](DataParallel* dp) { return Run(cfg, g, run_dir, false, dp); });
+  return RunInWorld(cfg, g.train, run_dir, false, NewRun, [&](DataParallel* dp, const torch::Device& device) { return Run(cfg, g, run_dir, false, dp, device); });
 }
 
 nlohmann::json ResumeGrasp(const std::string& run_dir, const std::vector<std::string>& overrides) {
@@ -299,7 +299,7 @@ nlohmann::json ResumeGrasp(const std::string& run_dir, const std::vector<std::st
   }
   const Config cfg = ResumableConfig(run_dir, overrides);
   const GraspTrainConfig g = ReadGraspConfig(cfg);
-  return RunInWorld(cfg, g.train, run_dir, true, LockedRun, [&](DataParallel* dp) { return Run(cfg, g, run_dir, true, dp); });
+  return RunInWorld(cfg, g.train, run_dir, true, LockedRun, [&](DataParallel* dp, const torch::Device& device) { return Run(cfg, g, run_dir, true, dp, device); });
 }
 
 }  // namespace graspvs

@@ -145,17 +145,15 @@ Config ResumableConfig(const std::string& run_dir, const std::vector<std::string
 
 TrainState RunTrainer(TrainTask& task, torch::optim::Optimizer& optimizer, const OptimOptions& o,
                       const TrainOptions& t, const Config& cfg, const std::string& run_dir, bool resume,
-                      DataParallel* dp) {
+                      DataParallel* dp, const torch::Device& device) {
   Trainer trainer(task, optimizer, t.epochs, t.max_steps);
   trainer.SetDataParallel(dp);
-  const torch::Device device(t.device);  // the task built its model there (TrainingDevice checked it)
   if (resume) {
     RestoreCheckpoint(run_dir + "/checkpoints/last.pt", *task.model(), optimizer, trainer.state(), device);
     spdlog::info("resumed at epoch {} step {}", trainer.state().epoch, trainer.state().step);
   } else if (!t.init.empty()) {  // fine-tuning: the weights of another run, a fresh optimiser
     const std::string path = ResolveCheckpoint(t.init);
-    CheckpointFile f = OpenCheckpoint(path, device);
-    LoadCheckpointWeights(f, *task.model());
+    LoadCheckpointWeights(path, *task.model(), device);
     spdlog::info("weights from {}", path);
   }
   if (!device.is_cpu()) spdlog::info("train.device {}", t.device);
@@ -180,17 +178,18 @@ TrainState RunTrainer(TrainTask& task, torch::optim::Optimizer& optimizer, const
 
 nlohmann::json RunInWorld(const Config& cfg, const TrainOptions& t, const std::string& run_dir, bool resume,
                           const std::function<nlohmann::json(const std::string&, const std::function<nlohmann::json()>&)>& folder,
-                          const std::function<nlohmann::json(DataParallel*)>& body) {
+                          const std::function<nlohmann::json(DataParallel*, const torch::Device&)>& body) {
   const WorldEnv env = WorldEnv::FromEnvironment();
-  TrainingDevice(cfg, t, env.distributed());  // a device this run cannot use fails before any file is written
-  if (!env.distributed()) return folder(run_dir, [&] { return body(nullptr); });
+  // A device this run cannot use fails before any file is written.
+  const torch::Device device = TrainingDevice(cfg, t, env.distributed());
+  if (!env.distributed()) return folder(run_dir, [&] { return body(nullptr, device); });
   // The ranks meet before rank 0 touches the folder: a refused start leaves nothing behind.
   DataParallel dp(env, std::string(resume ? "resume" : "train") + "\n" + cfg.Dump(), t.collective_timeout_s);
   if (dp.rank() != 0) {
     spdlog::set_level(spdlog::level::warn);  // rank 0 reports for the world
-    return body(&dp);
+    return body(&dp, device);
   }
-  return folder(run_dir, [&] { return body(&dp); });
+  return folder(run_dir, [&] { return body(&dp, device); });
 }
 
 }  // namespace graspvs

@@ -63,17 +63,19 @@ class RunFolderLock {
 Config ResumableConfig(const std::string& run_dir, const std::vector<std::string>& overrides);
 
 // The trainer with the metrics, checkpoint, plot and progress hooks; on resume it first loads
-// checkpoints/last.pt (model, optimiser, counters, RNG). Returns the final state. With `dp`, every
-// rank trains and only rank 0 writes (checkpoints, metrics, plots, progress).
+// checkpoints/last.pt (model, optimiser, counters, RNG) onto `device`, where the task built its
+// model (TrainingDevice's answer). Returns the final state. With `dp`, every rank trains and only
+// rank 0 writes (checkpoints, metrics, plots, progress).
 TrainState RunTrainer(TrainTask& task, torch::optim::Optimizer& optimizer, const OptimOptions& o,
                       const TrainOptions& t, const Config& cfg, const std::string& run_dir, bool resume,
-                      DataParallel* dp = nullptr);
+                      DataParallel* dp, const torch::Device& device);
 
 // A training run in the world the environment describes (train/launch.h): one process, or a rank
 // of a data-parallel world. Rank 0 owns the run folder (new or resumed: `folder` is NewRun or
-// LockedRun) and writes its files; every rank runs `body` with its DataParallel (null alone).
+// LockedRun) and writes its files; every rank runs `body` with its DataParallel (null alone) and
+// the training device (TrainingDevice, checked before any file is written).
 nlohmann::json RunInWorld(const Config& cfg, const TrainOptions& t, const std::string& run_dir, bool resume,
                           const std::function<nlohmann::json(const std::string&, const std::function<nlohmann::json()>&)>& folder,
-                          const std::function<nlohmann::json(DataParallel*)>& body);
+                          const std::function<nlohmann::json(DataParallel*, const torch::Device&)>& body);
 
 }  // namespace graspvs

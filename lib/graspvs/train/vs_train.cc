@@ -25,11 +25,12 @@ namespace {
 
 class VsTask : public TrainTask {
  public:
-  VsTask(const VsTrainConfig& cfg, const VsData& data, const VsViewCache& cache, DataParallel* dp)
+  VsTask(const VsTrainConfig& cfg, const VsData& data, const VsViewCache& cache, DataParallel* dp,
+         const torch::Device& device)
       : cfg_(cfg),
         data_(data),
         cache_(cache),
-        share_(dp, cfg.train.batch_size, cfg.seed, cfg.train.precision, torch::Device(cfg.train.device)) {
+        share_(dp, cfg.train.batch_size, cfg.seed, cfg.train.precision, device) {
     model_ = VsModels().Build(cfg.model_name, cfg.model);
     model_->to(share_.device());  // before the optimiser sees its parameters
     if (data.splits.train.empty()) throw DataError(data.ds.root + ": the train split has no pair");
@@ -104,7 +105,7 @@ class VsTask : public TrainTask {
 // `v` is `cfg` read once by the caller (a bad config fails before anything is written).
 // With `dp`, a rank of a data-parallel world: rank 0 alone writes the run folder.
 nlohmann::json Run(const Config& cfg, const VsTrainConfig& v, const std::string& run_dir, bool resume,
-                   DataParallel* dp) {
+                   DataParallel* dp, const torch::Device& device) {
   const auto t0 = std::chrono::steady_clock::now();
   const bool writer = WritesRunFolder(dp);
   std::optional<LogFile> log;
@@ -127,9 +128,9 @@ nlohmann::json Run(const Config& cfg, const VsTrainConfig& v, const std::string&
                std::chrono::duration<double>(std::chrono::steady_clock::now() - tc).count());
 
   torch::manual_seed(v.seed);  // weights; dropout draws from the same generator
-  VsTask task(v, data, cache, dp);
+  VsTask task(v, data, cache, dp, device);
   auto optimizer = MakeOptimizer(v.optim, *task.model());
-  const TrainState s = RunTrainer(task, *optimizer, v.optim, v.train, cfg, run_dir, resume, dp);
+  const TrainState s = RunTrainer(task, *optimizer, v.optim, v.train, cfg, run_dir, resume, dp, device);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   spdlog::info("done: {} steps in {:.0f} s; checkpoints in {}/checkpoints", s.step, seconds, run_dir);
   return {{"run", run_dir},     {"steps", s.step}, {"epochs_done", s.epoch},
@@ -140,13 +141,13 @@ nlohmann::json Run(const Config& cfg, const VsTrainConfig& v, const std::string&
 
 nlohmann::json TrainVs(const Config& cfg, const std::string& run_dir) {
   const VsTrainConfig v = ReadVsTrainConfig(cfg);
-  return RunInWorld(cfg, v.train, run_dir, false, NewRun, [&](DataParallel* dp) { return Run(cfg, v, run_dir, false, dp); });
+  return RunInWorld(cfg, v.train, run_dir, false, NewRun, [&](DataParallel* dp, const torch::Device& device) { return Run(cfg, v, run_dir, false, dp, device); });
 }
 
 nlohmann::json ResumeVs(const std::string& run_dir, const std::vector<std::string>& overrides) {
   const Config cfg = ResumableConfig(run_dir, overrides);
   const VsTrainConfig v = ReadVsTrainConfig(cfg);
-  return RunInWorld(cfg, v.train, run_dir, true, LockedRun, [&](DataParallel* dp) { return Run(cfg, v, run_dir, true, dp); });
+  return RunInWorld(cfg, v.train, run_dir, true, LockedRun, [&](DataParallel* dp, const torch::Device& device) { return Run(cfg, v, run_dir, true, dp, device); });
 }
 
 }  // namespace graspvs
