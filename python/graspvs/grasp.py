@@ -12,7 +12,7 @@ import cv2
 import numpy as np
 import torch
 
-from .nets import grasp_outputs, grasp_rect_dims
+from .nets import GRASP_MODELS, grasp_outputs, grasp_rect_dims
 
 CORNELL_SHORT_SIDE = 480  # serve/window.h kCornellShortSide
 
@@ -181,8 +181,9 @@ def rect_json(r: GraspRect) -> Dict[str, Any]:
 
 
 def _settings(meta: Mapping[str, Any]) -> Tuple[int, int, int, str, float, int, bool, int]:
-    if meta.get("kind", "grasp") != "grasp" or meta.get("model") not in ("grasp_cnn",):
-        raise ValueError("a %s model (%s), not a grasp CNN" % (meta.get("kind"), meta.get("model")))
+    if meta.get("kind", "grasp") != "grasp" or meta.get("model") not in GRASP_MODELS:
+        raise ValueError("a %s model (%s), not a grasp network (%s)" % (meta.get("kind"), meta.get("model"),
+                                                                         ", ".join(GRASP_MODELS)))
     win = meta.get("window") or {}
     out = meta.get("output") or {}
     opts = meta.get("options") or {}

@@ -5,6 +5,7 @@ Submodule names are the C++ ones (trunk.h, grasp_net.h, vs_nets.h), so a state d
 load_state_dict(..., strict=True) unchanged:
 
   GraspNet   trunk.{conv1,bn1,conv2,bn2,conv3,bn3,conv4}, head.{fc1,drop,fc2,out}
+  GraspFcn   trunk.* (the same), cell_conv, cell_out
   Vs1        trunk.* (6 channels in, a pool after conv3 too), head.*
   Vs2        encoder.{conv1..bn3}, linear.{conv4,head.*}, angular.{conv4,head.*}
   Vs3        encoder_desired.*, encoder_current.*, decoder.{conv4,head.*}
@@ -25,10 +26,10 @@ except ImportError:  # Python < 3.8
     from torch.jit import Final  # type: ignore
 
 VS_MODELS = ("vs1", "vs2", "vs3", "vs4")
-GRASP_MODELS = ("grasp_cnn",)
+GRASP_MODELS = ("grasp_cnn", "grasp_fcn")
 
 
-def trunk_output_side(s: int, pool_after_conv3: bool, conv4: bool = True) -> int:
+def trunk_output_side(s: int, pool_after_conv3: bool, conv4: bool = True, last_pool: bool = True) -> int:
     """models/options.cc TrunkOutputSide: the trunk's output side for an input side s."""
 
     def conv(s: int, k: int, stride: int, pad: int) -> int:
@@ -39,7 +40,10 @@ def trunk_output_side(s: int, pool_after_conv3: bool, conv4: bool = True) -> int
     s = conv(s, 3, 1, 1)
     if pool_after_conv3:
         s //= 2
-    return conv(s, 3, 1, 0) // 2 if conv4 else s
+    if not conv4:
+        return s
+    s = conv(s, 3, 1, 0)
+    return s // 2 if last_pool else s
 
 
 def _bn(c: int) -> nn.BatchNorm2d:
@@ -49,13 +53,16 @@ def _bn(c: int) -> nn.BatchNorm2d:
 
 class ConvTrunk(nn.Module):
     """trunk.h ConvTrunk: conv 32 (3x3 s2 p1) + BN + pool; conv 164 (3x3 s2 p1) + BN + pool;
-    conv 96 (3x3 p1) + BN [+ pool]; [conv 128 (3x3, no pad) + pool]. ReLU after each conv."""
+    conv 96 (3x3 p1) + BN [+ pool]; [conv 128 (3x3, no pad) [+ pool]]. ReLU after each conv."""
 
     pool_after_conv3: Final[bool]
+    last_pool: Final[bool]
 
-    def __init__(self, in_channels: int = 3, pool_after_conv3: bool = False, conv4: bool = True):
+    def __init__(self, in_channels: int = 3, pool_after_conv3: bool = False, conv4: bool = True,
+                 last_pool: bool = True):
         super().__init__()
         self.pool_after_conv3 = pool_after_conv3
+        self.last_pool = last_pool
         self.conv1 = nn.Conv2d(in_channels, 32, 3, stride=2, padding=1)
         self.bn1 = _bn(32)
         self.conv2 = nn.Conv2d(32, 164, 3, stride=2, padding=1)
@@ -65,7 +72,7 @@ class ConvTrunk(nn.Module):
         self.conv4 = nn.Conv2d(96, 128, 3) if conv4 else None
 
     def output_side(self, s: int) -> int:
-        return trunk_output_side(s, self.pool_after_conv3, self.conv4 is not None)
+        return trunk_output_side(s, self.pool_after_conv3, self.conv4 is not None, self.last_pool)
 
     def output_channels(self) -> int:
         return 128 if self.conv4 is not None else 96
@@ -78,7 +85,8 @@ class ConvTrunk(nn.Module):
             x = F.max_pool2d(x, 2)
         if self.conv4 is None:
             return x
-        return F.max_pool2d(F.relu(self.conv4(x)), 2)
+        x = F.relu(self.conv4(x))
+        return F.max_pool2d(x, 2) if self.last_pool else x
 
 
 class RegressionHead(nn.Module):
@@ -125,6 +133,50 @@ class GraspNet(nn.Module):
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         return self.head(torch.flatten(self.trunk(x), 1))
+
+
+class GraspFcn(nn.Module):
+    """grasp_net.h grasp_fcn: the same trunk, then conv 3x3 128 + ReLU and a 1x1 conv to A (D + 1)
+    values per cell of its G x G grid (hypotheses = G * G: 36 at 224, or 144 on conv4's map before
+    the last pool). [B, 3, S, S] -> [B, K * (D + 1)], K = G * G * A: the K rectangles (a cell's
+    centre is its offset from the cell's middle, in cells), then the K scores; rectangle k = cell *
+    A + anchor, cells row-major (GraspNetImpl::CellsForward)."""
+
+    grid: Final[int]
+    anchors: Final[int]
+    dims: Final[int]
+
+    def __init__(self, input_size: int = 224, angle: str = "theta", hypotheses: int = 36, angle_anchors: int = 1):
+        super().__init__()
+        if angle not in ("theta", "sincos"):
+            raise ValueError("angle must be theta or sincos, got %r" % (angle,))
+        g, fine = trunk_output_side(input_size, False), trunk_output_side(input_size, False, True, False)
+        if g < 2:
+            raise ValueError("input_size %d leaves fewer than 2 x 2 cells (it must be >= 96)" % input_size)
+        if hypotheses not in (g * g, fine * fine):
+            raise ValueError("model.hypotheses must be %d or %d for grasp_fcn at %d, got %d" % (
+                g * g, fine * fine, input_size, hypotheses))
+        if not 1 <= angle_anchors <= 8:
+            raise ValueError("model.angle_anchors must be in [1, 8]")
+        last_pool = hypotheses == g * g
+        self.grid = g if last_pool else fine
+        self.anchors = angle_anchors
+        self.dims = grasp_rect_dims(angle)
+        self.trunk = ConvTrunk(3, False, True, last_pool)
+        self.cell_conv = nn.Conv2d(128, 128, 3, padding=1)
+        self.cell_out = nn.Conv2d(128, angle_anchors * (self.dims + 1), 1)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        conv = self.cell_out(F.relu(self.cell_conv(self.trunk(x))))
+        b, g, a, d = conv.size(0), self.grid, self.anchors, self.dims
+        f = conv.view(b, a, d + 1, g, g)
+        step = 2.0 / g
+        middle = (torch.arange(g, dtype=f.dtype, device=f.device) + 0.5) * step - 1
+        cx = middle.view(1, 1, 1, g) + f[:, :, 0] * step
+        cy = middle.view(1, 1, g, 1) + f[:, :, 1] * step
+        rects = torch.cat([cx.unsqueeze(2), cy.unsqueeze(2), f[:, :, 2:d]], 2)
+        return torch.cat([rects.permute(0, 3, 4, 1, 2).reshape(b, g * g * a * d),
+                          f[:, :, d].permute(0, 2, 3, 1).reshape(b, g * g * a)], 1)
 
 
 def _encoder(in_channels: int) -> ConvTrunk:
@@ -263,14 +315,22 @@ class Vs4(nn.Module):
 VS_CLASSES = {"vs1": Vs1, "vs2": Vs2, "vs3": Vs3, "vs4": Vs4}
 
 _VS_KEYS = ("width", "height", "dropout", "corr_max_displacement", "corr_stride", "fine_grid")
-_GRASP_KEYS = ("input_size", "dropout", "angle", "hypotheses")
+_GRASP_KEYS = ("input_size", "dropout", "angle", "hypotheses", "angle_anchors")
 
 
 def build_model(name: str, options: Mapping[str, Any] = None) -> nn.Module:
-    """The network `name` (grasp_cnn, vs1..vs4) with `options` (the C++ defaults for missing keys)."""
+    """The network `name` (grasp_cnn, grasp_fcn, vs1..vs4) with `options` (the C++ defaults for
+    missing keys; grasp_fcn's hypotheses: its 6 x 6 cells at 224)."""
     options = dict(options or {})
+    if name == "grasp_fcn":
+        kw = {k: options[k] for k in _GRASP_KEYS if k in options}
+        s = int(kw.get("input_size", 224))
+        return GraspFcn(s, str(kw.get("angle", "theta")), int(kw.get("hypotheses", trunk_output_side(s, False) ** 2)),
+                        int(kw.get("angle_anchors", 1)))
     if name in GRASP_MODELS:
         kw = {k: options[k] for k in _GRASP_KEYS if k in options}
+        if int(kw.get("angle_anchors", 1)) != 1:
+            raise ValueError("model.angle_anchors needs grasp_fcn, not %s" % name)
         return GraspNet(int(kw.get("input_size", 224)), float(kw.get("dropout", 0.5)), str(kw.get("angle", "theta")),
                         int(kw.get("hypotheses", 1)))
     if name in VS_CLASSES:

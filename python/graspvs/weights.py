@@ -84,10 +84,12 @@ def make_meta(model_name: str, options: Optional[Mapping[str, Any]] = None, *,
     """The meta dict `graspvs export` writes, for a network built here (C++ defaults for the rest)."""
     o = dict(options or {})
     if model_name in nets.GRASP_MODELS:
-        opts = {"input_size": int(o.get("input_size", 224)), "dropout": float(o.get("dropout", 0.5)),
-                "angle": str(o.get("angle", "theta")), "hypotheses": int(o.get("hypotheses", 1))}
-        s = opts["input_size"]
-        k = opts["hypotheses"]
+        s = int(o.get("input_size", 224))
+        cells = nets.trunk_output_side(s, False) ** 2 if model_name == "grasp_fcn" else 1
+        opts = {"input_size": s, "dropout": float(o.get("dropout", 0.5)),
+                "angle": str(o.get("angle", "theta")), "hypotheses": int(o.get("hypotheses", cells)),
+                "angle_anchors": int(o.get("angle_anchors", 1))}
+        k = opts["hypotheses"] * opts["angle_anchors"]  # the codec's rectangles: grasp_fcn's cells x anchors
         meta: Dict[str, Any] = {
             "kind": "grasp", "model": model_name, "options": opts,
             "inputs": [{"name": "image", "shape": [1, 3, s, s]}],

@@ -2,7 +2,7 @@
 
     /usr/bin/python3 python/tests/check_exports.py DIR
 
-DIR holds, for each model m of grasp_cnn, vs1, vs2, vs3, vs4 that is present:
+DIR holds, for each model m of grasp_cnn, grasp_fcn, vs1, vs2, vs3, vs4 that is present:
   m.weights.pt      the weights file (`graspvs export --format weights`), read by the Python twin
   m.torchscript.pt  a TorchScript module: forward(image) or forward(desired, current) -> raw output
   m.io.pt           torch.load gives {"inputs": [tensor, ...], "output": tensor}: the C++ module's
@@ -24,7 +24,7 @@ import torch  # noqa: E402
 
 from graspvs import weights  # noqa: E402
 
-MODELS = ("grasp_cnn", "vs1", "vs2", "vs3", "vs4")
+MODELS = ("grasp_cnn", "grasp_fcn", "vs1", "vs2", "vs3", "vs4")
 TOLERANCE = 1e-4
 SUFFIXES = ("weights", "torchscript", "io")
 

@@ -12,6 +12,19 @@ namespace {
 using test::RunGraspvs;
 using test::TempDir;
 
+// `graspvs predict`'s rectangle (run) and the Python twin's (its exported weights) on a sample image.
+void PredictBoth(const std::string& run, const std::string& weights, const std::string& image, nlohmann::json* ours,
+                 nlohmann::json* twin) {
+  const std::string img = test::SampleDir() + "/" + image;
+  const auto a = RunGraspvs("--threads 1 -q predict --checkpoint " + run + " --image " + img + " --json");
+  const auto b = test::RunCommand("PYTHONPATH=" + std::string(GRASPVS_SOURCE_DIR) + "/python " + GRASPVS_PYTHON +
+                                  " -m graspvs.predict --threads 1 --weights " + weights + " --image " + img + " --json");
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  *ours = nlohmann::json::parse(a.out).at("rect");
+  *twin = nlohmann::json::parse(b.out).at("rect");
+}
+
 TEST(Cli, ExportFormatsAndErrors) {
   TempDir t;
   // Test-time views on, so that the twin's window, views and merge are checked too.
@@ -34,13 +47,8 @@ TEST(Cli, ExportFormatsAndErrors) {
   }
   // The Python twin on the weights file prints what graspvs predict prints (but its own "ms").
   for (const std::string image : {"pcd0100r.png", "pcd0150r.png"}) {
-    const std::string img = test::SampleDir() + "/" + image;
-    const auto ours = RunGraspvs("--threads 1 -q predict --checkpoint " + (t / "run") + " --image " + img + " --json");
-    const auto twin = test::RunCommand("PYTHONPATH=" + std::string(GRASPVS_SOURCE_DIR) + "/python " + GRASPVS_PYTHON +
-                                       " -m graspvs.predict --threads 1 --weights " + (t / "m.weights") + " --image " + img + " --json");
-    ASSERT_EQ(ours.exit_code, 0) << ours.err;
-    ASSERT_EQ(twin.exit_code, 0) << twin.err;
-    const nlohmann::json a = nlohmann::json::parse(ours.out).at("rect"), b = nlohmann::json::parse(twin.out).at("rect");
+    nlohmann::json a, b;
+    ASSERT_NO_FATAL_FAILURE(PredictBoth(t / "run", t / "m.weights", image, &a, &b));
     for (const char* k : {"x", "y", "w", "h"})
       EXPECT_NEAR(a.at(k).get<double>(), b.at(k).get<double>(), 1e-3) << image << " " << k;
     // The angle is the mean of 8 views' doubled-angle vectors: for a one-step model they nearly
@@ -68,6 +76,28 @@ TEST(Cli, ExportFormatsAndErrors) {
   EXPECT_NE(junk.err.find("junk.pt: not a graspvs checkpoint"), std::string::npos) << junk.err;
   EXPECT_FALSE(std::filesystem::exists(t / "j.pt"));
   EXPECT_FALSE(std::filesystem::exists(t / "x"));
+}
+
+// The shipped grasp recipe's network (configs/grasp_sample.yaml: grasp_fcn, 6 x 6 cells of three
+// angle anchors): exported, its weights file in the Python twin gives graspvs predict's rectangle.
+TEST(Cli, ExportOfTheShippedGraspNetwork) {
+  TempDir t;
+  const std::string tiny = " --config " + std::string(GRASPVS_SOURCE_DIR) + "/configs/grasp_sample.yaml --set data.root=" +
+                           test::SampleDir() + " --set crop.stride=200 --set train.batch_size=8 --set train.epochs=1" +
+                           " --set train.max_steps=2";
+  ASSERT_EQ(RunGraspvs("--threads 1 -q train" + tiny + " --out " + (t / "run")).exit_code, 0);
+  const auto r = RunGraspvs("-q export --checkpoint " + (t / "run") + " --format weights --out " + (t / "m.weights") + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("model"), "grasp_fcn");
+  EXPECT_EQ(j.at("parameters"), 451681);
+  EXPECT_EQ(j.at("output").at("hypotheses"), 108);  // 36 cells x 3 anchors
+  for (const std::string image : {"pcd0100r.png", "pcd0150r.png"}) {
+    nlohmann::json a, b;
+    ASSERT_NO_FATAL_FAILURE(PredictBoth(t / "run", t / "m.weights", image, &a, &b));
+    for (const char* k : {"x", "y", "w", "h", "theta_deg"})
+      EXPECT_NEAR(a.at(k).get<double>(), b.at(k).get<double>(), 1e-3) << image << " " << k;
+  }
 }
 
 }  // namespace

@@ -31,17 +31,23 @@ namespace {
 
 using test::TempDir;
 
-const std::vector<std::string> kModels = {"grasp_cnn", "vs1", "vs2", "vs3", "vs4"};
+const std::vector<std::string> kModels = {"grasp_cnn", "grasp_fcn", "vs1", "vs2", "vs3", "vs4"};
 
-// A checkpoint of `name` (VS models at 320x180, the recipe's size) with seeded weights, batch
-// norms far from the identity and outputs of order 1, saved as the trainer saves one.
-std::string MakeCheckpoint(const TempDir& t, const std::string& name) {
-  const std::string yaml = name == "grasp_cnn" ? "model: {angle: sincos}\npredict: {rotations: 4, mirror: true}\n"
-                                               : "model: {name: " + name + ", width: 320, height: 180}\n";
+bool IsGrasp(const std::string& name) { return name.rfind("grasp_", 0) == 0; }
+
+// A checkpoint of `name` (VS models at 320x180, the recipe's size; grasp_fcn as
+// configs/grasp_sample.yaml has it, 6 x 6 cells of three anchors, or `cells` 144) with seeded
+// weights, batch norms far from the identity and outputs of order 1, saved as the trainer saves one.
+std::string MakeCheckpoint(const TempDir& t, const std::string& name, int cells = 36) {
+  const std::string yaml =
+      name == "grasp_cnn"   ? "model: {angle: sincos}\npredict: {rotations: 4, mirror: true}\n"
+      : name == "grasp_fcn" ? "model: {name: grasp_fcn, angle: sincos, hypotheses: " + std::to_string(cells) +
+                                  ", angle_anchors: 3}\ntrain: {hypothesis_assign: cell}\n"
+                            : "model: {name: " + name + ", width: 320, height: 180}\n";
   const Config cfg = Config::FromYaml(yaml, "test");
   torch::manual_seed(7);
   std::shared_ptr<torch::nn::Module> model;
-  if (name == "grasp_cnn") {
+  if (IsGrasp(name)) {
     const GraspTrainConfig g = ReadGraspConfig(cfg);
     model = GraspModels().Build(g.model.name, g.model).ptr();
   } else {
@@ -50,7 +56,7 @@ std::string MakeCheckpoint(const TempDir& t, const std::string& name) {
   }
   test::RandomiseForComparison(*model);
   torch::optim::SGD optimizer(model->parameters(), 0.1);
-  const std::string path = t / (name + ".ckpt.pt");
+  const std::string path = t / (name + std::to_string(cells) + ".ckpt.pt");
   SaveCheckpoint(path, *model, optimizer, TrainState{}, cfg.Dump());
   return path;
 }
@@ -152,7 +158,7 @@ TEST_P(Export, EveryFormatGivesTheModulesOutput) {
   EXPECT_EQ(state.size(), n);
   const c10::impl::GenericDict meta = d.at("meta").toGenericDict();
   EXPECT_EQ(meta.at("model").toStringRef(), name);
-  EXPECT_EQ(meta.at("kind").toStringRef(), name == "grasp_cnn" ? "grasp" : "vs");
+  EXPECT_EQ(meta.at("kind").toStringRef(), IsGrasp(name) ? "grasp" : "vs");
 
   // TorchScript, loaded in C++.
   torch::jit::Module script = torch::jit::load(s.out);
@@ -210,6 +216,41 @@ TEST_P(Export, EveryFormatGivesTheModulesOutput) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Models, Export, ::testing::ValuesIn(kModels));
+
+// grasp_fcn on conv4's 12 x 12 map (model.hypotheses 144: no last pool in the trunk), through
+// TorchScript and ONNX, against the module; its meta counts the rectangles the codec reads.
+TEST(ExportFcn, TheFinerGridAndTheMetaOfItsCells) {
+  TempDir t;
+  const std::string ckpt = MakeCheckpoint(t, "grasp_fcn", 144);
+  const ExportModel m = LoadExportModel(ckpt);
+  EXPECT_EQ(m.meta.at("options").at("hypotheses"), 144);
+  EXPECT_EQ(m.meta.at("options").at("angle_anchors"), 3);
+  EXPECT_EQ(m.meta.at("output").at("hypotheses"), 432);              // 144 cells x 3 anchors
+  EXPECT_EQ(m.meta.at("output").at("dims"), 432 * 7);                // 6 values and a score each
+  torch::manual_seed(11);
+  const torch::Tensor in = torch::rand({1, 3, 224, 224}) * 2 - 1;
+  const torch::Tensor want = Forward(m, {in});
+  ASSERT_EQ(want.size(1), 432 * 7);
+  ASSERT_GT(want.abs().max().item<double>(), 0.5);
+  fs::create_directories(t / "out");
+  const ExportResult s = ExportCheckpoint(ckpt, ExportFormat::kTorchScript, t / "out/fine.torchscript.pt");
+  const ExportResult o = ExportCheckpoint(ckpt, ExportFormat::kOnnx, t / "out/fine.onnx");
+  torch::jit::Module script = torch::jit::load(s.out);
+  torch::Tensor got;
+  {
+    torch::NoGradGuard no_grad;
+    got = script.forward({in}).toTensor();
+  }
+  EXPECT_LT(MaxDiff(got, want), 1e-4) << "torchscript";
+  cv::dnn::Net net = cv::dnn::readNetFromONNX(o.out);
+  net.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
+  const torch::Tensor x = in.contiguous();
+  net.setInput(cv::Mat(std::vector<int>{1, 3, 224, 224}, CV_32F, x.data_ptr<float>()), "image");
+  const cv::Mat out = net.forward("grasp");
+  ASSERT_EQ(static_cast<int64_t>(out.total()), want.size(1));
+  EXPECT_LT(MaxDiff(torch::from_blob(const_cast<float*>(out.ptr<float>()), {1, want.size(1)}).clone(), want), 1e-4)
+      << "onnx";
+}
 
 // The grasp CNN's meta says how to use its output: codec, window rule, test-time views.
 TEST(ExportMeta, CarriesWhatPredictUses) {

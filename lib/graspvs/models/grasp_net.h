@@ -28,6 +28,7 @@ class GraspNetImpl : public torch::nn::Module {
   // x: [B, 3, S, S] float, RGB, values normalised by NormalizeImage. Returns [B, 5] (model.angle sincos: [B, 6]).
   torch::Tensor forward(torch::Tensor x);
   int64_t FlattenSize() const { return flatten_; }
+  int64_t anchors() const { return anchors_; }  // grasp_fcn: rectangles per cell
 
   ConvTrunk trunk{nullptr};
   RegressionHead head{nullptr};                              // grasp_cnn

@@ -27,6 +27,7 @@ class ConvTrunkImpl : public torch::nn::Module {
   // Output side for an input side s (the same rule for width and height).
   int64_t OutputSide(int64_t s) const;
   bool pool_after_conv3() const { return options_.pool_after_conv3; }
+  bool last_pool() const { return options_.last_pool; }
   int64_t OutputChannels() const { return options_.conv4 ? 128 : 96; }
 
   torch::nn::Conv2d conv1{nullptr}, conv2{nullptr}, conv3{nullptr}, conv4{nullptr};  // conv4: maybe none

@@ -86,10 +86,10 @@ ExportModel LoadExportModel(const std::string& path) {
     m.name = g.model.name;
     m.module = GraspModels().Build(g.model.name, g.model).ptr();
     m.meta["options"] = {{"input_size", g.model.input_size}, {"dropout", g.model.dropout}, {"angle", g.model.angle},
-                          {"hypotheses", g.model.hypotheses}};
+                          {"hypotheses", g.model.hypotheses}, {"angle_anchors", g.model.angle_anchors}};
     m.meta["inputs"] = {Input("image", g.crop.out_size, g.crop.out_size)};
     m.meta["output"] = {{"name", "grasp"}, {"dims", g.codec.Outputs()}, {"angle", g.model.angle},
-                        {"hypotheses", g.model.hypotheses},
+                        {"hypotheses", g.codec.hypotheses},  // the rectangles: grasp_fcn's cells x anchors
                         {"codec_size", g.crop.out_size},
                         {"units", "x' = (x - S/2) / (S/2), y' likewise, w' = w / (S/2), h' = h / (S/2), S = "
                                   "codec_size; theta: theta' = theta / (pi/2); sincos: cos 2 theta, sin 2 theta; with hypotheses K "
@@ -120,7 +120,8 @@ std::string Trunk(NetWriter& w, const ConvTrunkImpl& t, const std::string& p, st
   x = w.Relu(w.BatchNorm(Conv(w, x, t.conv3, p + ".conv3"), p + ".bn3", t.bn3->options.eps()));
   if (t.pool_after_conv3()) x = w.MaxPool2(x);
   if (!t.conv4) return x;
-  return w.MaxPool2(w.Relu(Conv(w, x, t.conv4, p + ".conv4")));
+  x = w.Relu(Conv(w, x, t.conv4, p + ".conv4"));
+  return t.last_pool() ? w.MaxPool2(x) : x;
 }
 
 // Dropout is the identity in eval mode: an exported network has none.
@@ -140,10 +141,13 @@ std::string Decoder(NetWriter& w, const VsDecoderImpl& d, const std::string& p, 
 std::string WriteNet(const ExportModel& m, const std::vector<std::string>& in, NetWriter& w) {
   const torch::nn::Module* mod = m.module.get();
   if (const auto* g = dynamic_cast<const GraspNetImpl*>(mod)) {
-    if (!g->head)
-      throw OptionError("export: model " + m.name + " is not exported yet (its cells' decoding has no writer here); "
-                        "serve it with graspvs predict, serve or grasp-bench, which read its checkpoint");
-    return Head(w, "head", w.Flatten(Trunk(w, *g->trunk, "trunk", in.at(0))));
+    const std::string features = Trunk(w, *g->trunk, "trunk", in.at(0));
+    if (g->head) return Head(w, "head", w.Flatten(features));
+    // grasp_fcn: the cells' head, then GraspNetImpl::CellsForward's layout.
+    const std::string conv = Conv(w, w.Relu(Conv(w, features, g->cell_conv, "cell_conv")), g->cell_out, "cell_out");
+    const int64_t grid = g->trunk->OutputSide(m.meta.at("options").at("input_size").get<int64_t>());
+    const int64_t anchors = g->anchors(), dims = g->cell_out->options.out_channels() / anchors - 1;
+    return w.Cells(conv, grid, anchors, dims);
   }
   if (const auto* v = dynamic_cast<const VsDirectImpl*>(mod))
     return Head(w, "head", w.Flatten(Trunk(w, *v->trunk, "trunk", w.Concat({in.at(0), in.at(1)}))));
@@ -266,6 +270,21 @@ class TorchScriptWriter : public NetWriter {
              ".size(2), " + ds + " + dx:" + ds + " + dx + " + f1 + ".size(3)]).mean(1))\n";
     body_ += "    " + out + " = torch.stack(" + out + "_list, 1)\n";
     return out;
+  }
+  // GraspNetImpl::CellsForward, statement for statement.
+  std::string Cells(const std::string& x, int64_t grid, int64_t anchors, int64_t dims) override {
+    const std::string G = std::to_string(grid), A = std::to_string(anchors), D = std::to_string(dims),
+                      D1 = std::to_string(dims + 1), step = "(2.0 / " + G + ")";
+    const std::string f = Emit(x + ".view([" + x + ".size(0), " + A + ", " + D1 + ", " + G + ", " + G + "])");
+    const std::string middle = Emit("(torch.arange(" + G + ", dtype=" + f + ".dtype) + 0.5) * " + step + " - 1");
+    const std::string cx = Emit(middle + ".view([1, 1, 1, " + G + "]) + " + f + ".select(2, 0) * " + step);
+    const std::string cy = Emit(middle + ".view([1, 1, " + G + ", 1]) + " + f + ".select(2, 1) * " + step);
+    const std::string rects = Emit("torch.cat([" + cx + ".unsqueeze(2), " + cy + ".unsqueeze(2), " + f + "[:, :, 2:" + D +
+                                   "]], 2)");
+    const std::string n = f + ".size(0)";
+    return Emit("torch.cat([" + rects + ".permute([0, 3, 4, 1, 2]).reshape([" + n + ", " +
+                std::to_string(grid * grid * anchors * dims) + "]), " + f + ".select(2, " + D +
+                ").permute([0, 2, 3, 1]).reshape([" + n + ", " + std::to_string(grid * grid * anchors) + "])], 1)");
   }
   const std::string& body() const { return body_; }
 

@@ -1,4 +1,4 @@
-// Trained models out of graspvs (`graspvs export`, docs/export.md), for the grasp CNN and the four
+// Trained models out of graspvs (`graspvs export`, docs/export.md), for both grasp networks and the four
 // VS models, in three formats:
 //   weights      a file Python's torch.load reads: {"format", "state_dict", "meta"}, the state
 //                dict under the names python/graspvs/nets.py uses (LibTorch's own), no optimiser;
@@ -27,7 +27,7 @@ struct ExportResult {
   std::string out;     // the file written
   std::string format;  // ExportFormatName
   std::string kind;    // "grasp" | "vs"
-  std::string model;   // grasp_cnn, vs1..vs4
+  std::string model;   // grasp_cnn, grasp_fcn, vs1..vs4
   int64_t bytes = 0;
   int64_t parameters = 0;  // trainable
   nlohmann::json meta;     // what the file carries

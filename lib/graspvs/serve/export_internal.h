@@ -14,7 +14,7 @@ namespace graspvs {
 
 struct ExportModel {
   std::string kind;  // "grasp" | "vs"
-  std::string name;  // grasp_cnn, vs1..vs4
+  std::string name;  // grasp_cnn, grasp_fcn, vs1..vs4
   std::shared_ptr<torch::nn::Module> module;  // eval mode, weights loaded
   nlohmann::json meta;  // "inputs": [{"name", "shape"}], "output": {"name", ...}, ...
   std::vector<std::string> InputNames() const;
@@ -44,6 +44,10 @@ class NetWriter {
   // models/correlation.h on feature maps of h x w.
   virtual std::string Correlation(const std::string& f1, const std::string& f2, int max_displacement, int stride,
                                   int64_t h, int64_t w, int64_t channels) = 0;
+  // grasp_fcn's cells (GraspNetImpl::CellsForward): x is the head's [B, A (D + 1), G, G] map;
+  // returns [B, G G A D + G G A], the rectangles (centres offset from their cells' middles) and
+  // then the scores, rectangle k = cell * A + anchor, cells row-major.
+  virtual std::string Cells(const std::string& x, int64_t grid, int64_t anchors, int64_t dims) = 0;
 };
 
 // Writes m's network on `inputs` (InputNames() order) and returns the output's name. Throws Error

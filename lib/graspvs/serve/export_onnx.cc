@@ -81,6 +81,40 @@ class OnnxWriter : public NetWriter {
       }
     return Concat(maps);
   }
+  // GraspNetImpl::CellsForward in 4-D nodes only (Slice, Mul, Add, Concat, Transpose, Flatten),
+  // which OpenCV's DNN runs: per anchor a, channels a (D + 1) + j of the head's map are its
+  // rectangle's value j (j = D: its score); the centres become offsets from the cells' middles.
+  std::string Cells(const std::string& x, int64_t grid, int64_t anchors, int64_t dims) override {
+    const int64_t G = grid;
+    std::vector<float> mx(G * G), my(G * G);
+    for (int64_t r = 0; r < G; ++r)
+      for (int64_t c = 0; c < G; ++c) {
+        mx[r * G + c] = static_cast<float>((c + 0.5) * (2.0 / G) - 1);
+        my[r * G + c] = static_cast<float>((r + 0.5) * (2.0 / G) - 1);
+      }
+    const std::string middle_x = FloatConstant({1, 1, G, G}, mx), middle_y = FloatConstant({1, 1, G, G}, my);
+    const std::string step = FloatConstant({1}, {static_cast<float>(2.0 / G)}), axis = Constant({1});
+    auto channels = [&](int64_t from, int64_t to) {
+      return Node("Slice", {x, Constant({from}), Constant({to}), axis})->output(0);
+    };
+    auto centre = [&](int64_t c, const std::string& middle) {
+      return Node("Add", {Node("Mul", {channels(c, c + 1), step})->output(0), middle})->output(0);
+    };
+    std::vector<std::string> rects, scores;
+    for (int64_t a = 0; a < anchors; ++a) {
+      const int64_t c0 = a * (dims + 1);
+      rects.push_back(centre(c0, middle_x));
+      rects.push_back(centre(c0 + 1, middle_y));
+      rects.push_back(channels(c0 + 2, c0 + dims));
+      scores.push_back(channels(c0 + dims, c0 + dims + 1));
+    }
+    auto cells_last = [&](const std::vector<std::string>& parts) {  // [B, C, G, G] -> [B, G G C]
+      onnx::NodeProto* t = Node("Transpose", {Concat(parts)});
+      Ints(t, "perm", {0, 2, 3, 1});
+      return Flatten(t->output(0));
+    };
+    return Concat({cells_last(rects), cells_last(scores)});
+  }
 
  private:
   const torch::Tensor& Param(const std::string& name) {
@@ -104,6 +138,15 @@ class OnnxWriter : public NetWriter {
     p->set_data_type(onnx::TensorProto::INT64);
     p->add_dims(static_cast<int64_t>(v.size()));
     for (int64_t x : v) p->add_int64_data(x);
+    return name;
+  }
+  std::string FloatConstant(const std::vector<int64_t>& dims, const std::vector<float>& v) {
+    const std::string name = "const_" + std::to_string(constants_++);
+    onnx::TensorProto* p = g_->add_initializer();
+    p->set_name(name);
+    p->set_data_type(onnx::TensorProto::FLOAT);
+    for (int64_t d : dims) p->add_dims(d);
+    for (float x : v) p->add_float_data(x);
     return name;
   }
   onnx::NodeProto* Node(const std::string& op, const std::vector<std::string>& inputs) {
