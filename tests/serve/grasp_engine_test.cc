@@ -190,6 +190,46 @@ TEST(GraspEngine, OneOneDnnInTheProcess) {
   }
 }
 
+// grasp_fcn (the shipped recipe's network: 6 x 6 cells of three anchors, and the 12 x 12 grid
+// without the trunk's last pool) on every path equals its eval-mode module at batch 1 and 3.
+TEST(GraspEngine, TheCellsNetworkMatchesItsModule) {
+  for (int cells : {36, 144}) {
+    ModelOptions o;
+    o.name = "grasp_fcn";
+    o.angle = "sincos";
+    o.hypotheses = cells;
+    o.angle_anchors = 3;
+    torch::manual_seed(5);
+    GraspNet model = GraspModels().Build("grasp_fcn", o);
+    {
+      torch::NoGradGuard no_grad;
+      for (auto* bn : {&model->trunk->bn1, &model->trunk->bn2, &model->trunk->bn3}) {
+        (*bn)->running_mean.uniform_(-0.5, 0.5);
+        (*bn)->running_var.uniform_(0.3, 3.0);
+      }
+      model->cell_out->weight.mul_(20);  // outputs of order 1
+    }
+    model->eval();
+    for (const GraspEngineOptions& opt : {GraspEngineOptions{true, Winograd::kAuto}, GraspEngineOptions{false, Winograd::kAuto}}) {
+      const auto fast = CompileGraspNet(model, opt);
+      for (int n : {1, 3}) {
+        const Input in = RandomInput(n);
+        torch::Tensor ref;
+        {
+          torch::NoGradGuard no_grad;
+          ref = model->forward(in.x);
+        }
+        const torch::Tensor y = fast(in.x);
+        ASSERT_EQ(y.sizes(), ref.sizes()) << cells;
+        EXPECT_EQ(y.size(1), cells * 3 * 7);
+        EXPECT_GT(ref.abs().max().item<double>(), 0.3);
+        EXPECT_LT(MaxAbsDiff(y, ref), kTol) << cells << " cells, batch " << n << ", " << Name(opt);
+      }
+      EXPECT_EQ(DescribeGraspEngine(model, opt, 1, 224).paths.at(0), ExpectedPath(opt)) << cells;
+    }
+  }
+}
+
 // The predictor's fast path is wired to the engine and agrees with its plain path.
 TEST(GraspEngine, PredictorFastPathMatchesPlainPath) {
   GraspPredictor plain = GraspPredictor::Untrained(false);

@@ -98,7 +98,7 @@ std::vector<LinearLayer> SnapshotHead(const RegressionHeadImpl& h) {
 std::vector<ConvLayer> FoldTrunk(const ConvTrunkImpl& t) {
   std::vector<ConvLayer> convs = {FoldConv(t.conv1, t.bn1, true), FoldConv(t.conv2, t.bn2, true),
                                   FoldConv(t.conv3, t.bn3, t.pool_after_conv3())};
-  if (t.conv4) convs.push_back(FoldConv(t.conv4, nullptr, true));
+  if (t.conv4) convs.push_back(FoldConv(t.conv4, nullptr, t.last_pool()));
   return convs;
 }
 

@@ -1,6 +1,7 @@
-// The grasp CNN's fast inference path (see grasp_engine.h for what and why): the trunk as one
+// The grasp networks' fast inference path (see grasp_engine.h for what and why): the trunk as one
 // ConvChain (serve/conv_chain.h, where the oneDNN plans and the measurements behind them are),
-// then the linear head.
+// then the linear head (grasp_cnn), or the cells' 3x3 convolution in the same chain and their 1x1
+// convolution as one matrix product over the cells (grasp_fcn).
 #include "graspvs/serve/grasp_engine.h"
 
 #include <torch/torch.h>
@@ -8,6 +9,7 @@
 #include <memory>
 #include <mutex>
 
+#include "graspvs/models/cells.h"
 #include "graspvs/models/grasp_net.h"
 #include "graspvs/serve/conv_chain.h"
 
@@ -21,8 +23,16 @@ class GraspEngine {
     // Mirrors GraspNetImpl::forward (tests/serve/grasp_engine_test.cc checks that they agree).
     const ConvTrunkImpl& t = *model->trunk;
     TORCH_CHECK(!t.pool_after_conv3(), "grasp engine: a trunk with a pool after conv3 is not supported");
-    convs_ = std::make_unique<ConvChain>(FoldTrunk(t), options, "grasp engine");
-    head_ = SnapshotHead(*model->head);
+    std::vector<ConvLayer> convs = FoldTrunk(t);
+    if (model->head) {
+      head_ = SnapshotHead(*model->head);
+    } else {  // grasp_fcn: cell_conv (ReLU) ends the chain; cell_out, a 1x1 convolution, is a product
+      convs.push_back(FoldConv(model->cell_conv, nullptr, false));
+      const torch::nn::Conv2d& out = model->cell_out;
+      cells_ = {out->weight.detach().flatten(1).clone(), out->bias.detach().clone(), false};
+      anchors_ = model->anchors();
+    }
+    convs_ = std::make_unique<ConvChain>(std::move(convs), options, "grasp engine");
   }
 
   at::Tensor Forward(const at::Tensor& x_in) {
@@ -33,6 +43,7 @@ class GraspEngine {
     const at::Tensor x = x_in.to(at::kFloat).contiguous(at::MemoryFormat::ChannelsLast);
     const int64_t n = x.size(0), h = x.size(2), w = x.size(3);
     const auto [oc, oh, ow] = convs_->OutputShape(h, w);
+    if (cells_.w.defined()) return Cells(x, n, h, w, oc, oh, ow);
     TORCH_CHECK(oc * oh * ow == head_[0].w.size(1), "grasp engine: ", oc * oh * ow,
                 " features for a first linear layer of ", head_[0].w.size(1), " inputs (input ", h, "x", w, ")");
     const at::Tensor features = at::empty({n, oc * oh * ow});
@@ -49,8 +60,29 @@ class GraspEngine {
   }
 
  private:
+  // GraspNetImpl::CellsForward on the chain's channels-last map: cell_out over every cell at once,
+  // then the cells' offsets from their middles and the layout (rectangle k = cell * A + anchor).
+  at::Tensor Cells(const at::Tensor& x, int64_t n, int64_t h, int64_t w, int64_t oc, int64_t oh, int64_t ow) {
+    TORCH_CHECK(oh == ow && oc == cells_.w.size(1), "grasp engine: a ", oh, "x", ow, "x", oc,
+                " map for cells of ", cells_.w.size(1), " channels (input ", h, "x", w, ")");
+    const int64_t G = oh, A = anchors_, D = cells_.w.size(0) / A - 1;
+    const at::Tensor features = at::empty({n, G, G, oc});
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      convs_->RunNhwc(x.data_ptr<float>(), n, h, w, {features.data_ptr<float>(), oc});
+    }
+    const at::Tensor f = at::addmm(cells_.b, features.view({n * G * G, oc}), cells_.w.t()).view({n, G, G, A, D + 1});
+    const at::Tensor middle = CellMiddles(G, f);
+    const at::Tensor cx = middle.view({1, 1, G, 1}) + f.select(4, 0) * (2.0 / G);  // [n, G, G, A]: column j
+    const at::Tensor cy = middle.view({1, G, 1, 1}) + f.select(4, 1) * (2.0 / G);  // row i
+    const at::Tensor rects = at::cat({cx.unsqueeze(4), cy.unsqueeze(4), f.slice(4, 2, D)}, 4);
+    return at::cat({rects.reshape({n, G * G * A * D}), f.select(4, D).reshape({n, G * G * A})}, 1);
+  }
+
   std::unique_ptr<ConvChain> convs_;
-  std::vector<LinearLayer> head_;
+  std::vector<LinearLayer> head_;  // grasp_cnn
+  LinearLayer cells_;              // grasp_fcn: cell_out as [A (D + 1), 128]
+  int64_t anchors_ = 1;
   std::mutex mu_;
 };
 

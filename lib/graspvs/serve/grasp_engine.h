@@ -1,4 +1,5 @@
-// The grasp CNN's fast inference path: GraspNet's eval-mode forward, rebuilt once for this CPU.
+// The grasp networks' fast inference path: GraspNet's eval-mode forward (grasp_cnn's head, or
+// grasp_fcn's cells), rebuilt once for this CPU.
 //
 // CompileGraspNet snapshots the model's weights (later changes to the model are not seen) and
 // returns a function equivalent to model->forward(x) in eval mode (batch norm with its running
@@ -9,7 +10,8 @@
 //    LibTorch itself loads), activations channels-last / oneDNN-blocked, every buffer allocated
 //    once; for stride-1 3x3 convolutions Winograd and direct are both built on the first call
 //    with a new shape, timed, and the faster kept;
-//  - the fully connected layers run as BLAS matrix-vector products (batch 1) or products.
+//  - the fully connected layers run as BLAS matrix-vector products (batch 1) or products;
+//    grasp_fcn's cell_conv joins the chain and its 1x1 cell_out is one product over the cells.
 // With options.onednn off (or in a build without oneDNN, or if oneDNN has no plan for a shape:
 // a warning) the convolutions run as LibTorch's prepacked mkldnn ops instead (what
 // torch.jit.optimize_for_inference uses); same results, ~25% slower. DescribeGraspEngine says which.
@@ -33,7 +35,8 @@ class GraspNet;
 
 using GraspEngineOptions = EngineOptions;
 
-// x: [N, 3, S, S] float, best in channels-last memory (as InputTensor makes it); returns [N, 5].
+// x: [N, 3, S, S] float, best in channels-last memory (as InputTensor makes it); returns the
+// network's [N, outputs] (grasp_cnn: 5 or 6; grasp_fcn: its cells' rectangles, then their scores).
 std::function<at::Tensor(const at::Tensor&)> CompileGraspNet(GraspNet model,
                                                              const GraspEngineOptions& options = {});
 

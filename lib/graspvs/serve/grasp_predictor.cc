@@ -57,7 +57,7 @@ GraspPredictor GraspPredictor::FromCheckpoint(const std::string& path_or_run, bo
   GraspPredictor p = PlainPredictor(model, g.crop, g.codec);
   p.impl_->checkpoint = path;
   p.impl_->tta = g.predict;
-  if (fast && model->head) p.impl_->forward = CompileGraspNet(model);  // grasp_fcn: LibTorch's forward
+  if (fast) p.impl_->forward = CompileGraspNet(model);
   return p;
 }
 
