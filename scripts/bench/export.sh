@@ -5,7 +5,7 @@
 # torch.jit.load and in OpenCV DNN on the ONNX file (export_runtimes.py). Medians over the rounds.
 #
 # Usage: scripts/bench/export.sh GRASP_RUN VS_RUN [threads] [rounds] [runs]   (2, 3, 100)
-#   GRASP_RUN, VS_RUN: checkpoints or run folders (a grasp CNN's, a VS model's)
+#   GRASP_RUN, VS_RUN: checkpoints or run folders (a grasp network's: grasp_cnn or grasp_fcn; a VS model's)
 # Prints one JSON object: threads, cpu, per model the file sizes (checkpoint and exports), the
 # medians (graspvs_ms, twin_ms, torchscript_ms, opencv_dnn_ms), their ratios to graspvs_ms, the
 # largest output differences, and the per-round values.
@@ -61,7 +61,7 @@ def checkpoint_bytes(p):
 
 out = {"threads": ours[0]["threads"], "cpu": ours[0]["cpu"], "rounds": rounds, "models": {}}
 for model, ckpt in zip(theirs[0]["models"], (grasp, vs)):
-    key = "grasp" if model == "grasp_cnn" else model
+    key = "grasp" if model.startswith("grasp_") else model  # bench names the grasp network "grasp"
     g = [o["models"][key]["batch1_ms"] for o in ours]
     row = {"checkpoint_bytes": checkpoint_bytes(ckpt), "bytes": theirs[0]["models"][model]["bytes"],
            "input": theirs[0]["models"][model]["input"], "graspvs_ms": round(med(g), 4), "per_round": {"graspvs_ms": g}}
