@@ -42,16 +42,17 @@ at::Tensor CellMiddles(int64_t grid, const at::Tensor& like) {
 torch::Tensor GraspNetImpl::CellsForward(const torch::Tensor& features) {
   const torch::Tensor conv = cell_out->forward(torch::relu(cell_conv->forward(features)));  // [B, A (D + 1), G, G]
   const int64_t B = conv.size(0), G = conv.size(2), A = anchors_, D = conv.size(1) / A - 1;
-  const torch::Tensor f = conv.view({B, A, D + 1, G, G});
+  return CellsLayout(conv.view({B, A, D + 1, G, G}).permute({0, 3, 4, 1, 2}));
+}
+
+at::Tensor CellsLayout(const at::Tensor& f) {
+  const int64_t B = f.size(0), G = f.size(1), A = f.size(3), D = f.size(4) - 1;
   // The cells' middles in codec units ([-1, 1] across the input); offsets in cells.
-  const torch::Tensor middle = CellMiddles(G, f);
-  const torch::Tensor x = middle.view({1, 1, 1, G}) + f.select(2, 0) * (2.0 / G);  // [B, A, G, G]
-  const torch::Tensor y = middle.view({1, 1, G, 1}) + f.select(2, 1) * (2.0 / G);
-  const torch::Tensor rects = torch::cat({x.unsqueeze(2), y.unsqueeze(2), f.slice(2, 2, D)}, 2);  // [B, A, D, G, G]
-  // Rectangle k = cell * A + anchor (cells row-major), then the scores in the same order.
-  return torch::cat({rects.permute({0, 3, 4, 1, 2}).reshape({B, G * G * A * D}),
-                     f.select(2, D).permute({0, 2, 3, 1}).reshape({B, G * G * A})},
-                    1);
+  const at::Tensor middle = CellMiddles(G, f);
+  const at::Tensor x = middle.view({1, 1, G, 1}) + f.select(4, 0) * (2.0 / G);  // [B, G, G, A]: column j
+  const at::Tensor y = middle.view({1, G, 1, 1}) + f.select(4, 1) * (2.0 / G);  // row i
+  const at::Tensor rects = torch::cat({x.unsqueeze(4), y.unsqueeze(4), f.slice(4, 2, D)}, 4);
+  return torch::cat({rects.reshape({B, G * G * A * D}), f.select(4, D).reshape({B, G * G * A})}, 1);
 }
 
 int64_t CountTrainable(const torch::nn::Module& m) {

@@ -61,7 +61,7 @@ class GraspEngine {
 
  private:
   // GraspNetImpl::CellsForward on the chain's channels-last map: cell_out over every cell at once,
-  // then the cells' offsets from their middles and the layout (rectangle k = cell * A + anchor).
+  // then CellsLayout (models/cells.h), the module's own.
   at::Tensor Cells(const at::Tensor& x, int64_t n, int64_t h, int64_t w, int64_t oc, int64_t oh, int64_t ow) {
     TORCH_CHECK(oh == ow && oc == cells_.w.size(1), "grasp engine: a ", oh, "x", ow, "x", oc,
                 " map for cells of ", cells_.w.size(1), " channels (input ", h, "x", w, ")");
@@ -71,12 +71,7 @@ class GraspEngine {
       std::lock_guard<std::mutex> lock(mu_);
       convs_->RunNhwc(x.data_ptr<float>(), n, h, w, {features.data_ptr<float>(), oc});
     }
-    const at::Tensor f = at::addmm(cells_.b, features.view({n * G * G, oc}), cells_.w.t()).view({n, G, G, A, D + 1});
-    const at::Tensor middle = CellMiddles(G, f);
-    const at::Tensor cx = middle.view({1, 1, G, 1}) + f.select(4, 0) * (2.0 / G);  // [n, G, G, A]: column j
-    const at::Tensor cy = middle.view({1, G, 1, 1}) + f.select(4, 1) * (2.0 / G);  // row i
-    const at::Tensor rects = at::cat({cx.unsqueeze(4), cy.unsqueeze(4), f.slice(4, 2, D)}, 4);
-    return at::cat({rects.reshape({n, G * G * A * D}), f.select(4, D).reshape({n, G * G * A})}, 1);
+    return CellsLayout(at::addmm(cells_.b, features.view({n * G * G, oc}), cells_.w.t()).view({n, G, G, A, D + 1}));
   }
 
   std::unique_ptr<ConvChain> convs_;
