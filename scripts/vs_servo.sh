@@ -52,6 +52,7 @@ train_round() {
   if [ -f "$dir/result.json" ]; then return; fi
   if [ -f "$dir/checkpoints/last.pt" ]; then
     g train --resume "$dir" --json > "$dir/result.json.tmp"
+    rm -f "$dir.result.tmp"  # a killed first start's (empty) output, beside the folder
   else
     g train --config "$cfg" --out "$dir" "${sets[@]}" --set "train.checkpoint_every=$checkpoint_every" "$@" --json > "$dir.result.tmp"
     mv "$dir.result.tmp" "$dir/result.json.tmp"

@@ -72,6 +72,13 @@ TEST(Cli, VsServoRecipeRunsResumesAndIsACheckpoint) {
   const auto again = test::RunCommand(script);
   ASSERT_EQ(again.exit_code, 0) << again.err;
   EXPECT_EQ(std::filesystem::last_write_time(tmp / "run/round0/checkpoints/best.pt"), mtime);  // nothing retrained
+  // A round killed in its first start leaves its output file beside the folder; the resume removes it.
+  tmp.Write("run/round1.result.tmp", "");
+  std::filesystem::rename(tmp / "run/round1/result.json", tmp / "run/round1.done");
+  const auto resumed = test::RunCommand(script);
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  EXPECT_TRUE(std::filesystem::exists(tmp / "run/round1/result.json"));
+  EXPECT_FALSE(std::filesystem::exists(tmp / "run/round1.result.tmp"));
   const auto bad = test::RunCommand(GRASPVS_SOURCE_DIR + std::string("/scripts/vs_servo.sh ") + (tmp / "r2") + " " +
                                     (tmp / "missing.yaml"));
   EXPECT_NE(bad.exit_code, 0);
