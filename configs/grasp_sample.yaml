@@ -12,8 +12,8 @@
 # whole image. Trained on every image and kept at its last epoch: picking the epoch on a
 # one-object validation split cost 3.3 images of 85 (docs/training.md, "The last epoch"); an
 # ensemble of three such models gained nothing (train.ensemble). Its accuracy on new objects is
-# the cross-validation's (90.6 % object-wise, one seed; image-wise 85.9 % with seed 0, 87.8 % the
-# mean of three seeds: docs/training.md). About 6-12 minutes on 1 core
+# the cross-validation's (90.6 % object-wise, one seed; image-wise 85.9 % with seed 0, 87.1 % the
+# mean of five seeds: docs/training.md). About 6-12 minutes on 1 core
 # with AVX-512 BF16, 16 on 2 cores of a CPU without it (float32).
 #
 #   build/graspvs train --config configs/grasp_sample.yaml --out runs/grasp_sample
