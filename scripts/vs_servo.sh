@@ -50,14 +50,14 @@ train_round() {
   local dir=$1
   shift
   if [ -f "$dir/result.json" ]; then return; fi
+  # The output goes beside the folder (a first start has no folder yet), one name either way, so
+  # a killed start's file is overwritten by the resume's.
   if [ -f "$dir/checkpoints/last.pt" ]; then
-    g train --resume "$dir" --json > "$dir/result.json.tmp"
-    rm -f "$dir.result.tmp"  # a killed first start's (empty) output, beside the folder
+    g train --resume "$dir" --json > "$dir.result.tmp"
   else
     g train --config "$cfg" --out "$dir" "${sets[@]}" --set "train.checkpoint_every=$checkpoint_every" "$@" --json > "$dir.result.tmp"
-    mv "$dir.result.tmp" "$dir/result.json.tmp"
   fi
-  mv "$dir/result.json.tmp" "$dir/result.json"
+  mv "$dir.result.tmp" "$dir/result.json"
 }
 
 # The validation MSE of a round's model by label size (eval on its own test pairs).

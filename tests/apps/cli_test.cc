@@ -74,7 +74,7 @@ TEST(Cli, VsServoRecipeRunsResumesAndIsACheckpoint) {
   EXPECT_EQ(std::filesystem::last_write_time(tmp / "run/round0/checkpoints/best.pt"), mtime);  // nothing retrained
   // A round killed in its first start leaves its output file beside the folder; the resume removes it.
   tmp.Write("run/round1.result.tmp", "");
-  std::filesystem::rename(tmp / "run/round1/result.json", tmp / "run/round1.done");
+  std::filesystem::remove(tmp / "run/round1/result.json");
   const auto resumed = test::RunCommand(script);
   ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
   EXPECT_TRUE(std::filesystem::exists(tmp / "run/round1/result.json"));
