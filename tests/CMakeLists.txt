@@ -106,6 +106,12 @@ add_test(NAME Package.InstallAndConsume
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/install_and_consume.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${CMAKE_COMMAND})
 set_tests_properties(Package.InstallAndConsume PROPERTIES TIMEOUT 300 LABELS package)
 
+# The analysis scripts under scripts/ that have tests of their own (tests/scripts/test_*.py).
+add_test(NAME Scripts.Python
+  COMMAND /usr/bin/python3 -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}/scripts -p "test_*.py")
+set_tests_properties(Scripts.Python PROPERTIES ENVIRONMENT "GRASPVS_BINARY=$<TARGET_FILE:graspvs>"
+  TIMEOUT 120 LABELS python)
+
 # The Python twin (python/graspvs: the networks, predict's pre/post-processing, the weights file's
 # reader): python/tests/test_twin.py, its end-to-end tests (export, then the twin against `graspvs
 # predict` and `graspvs servo-stream`) on the checkpoints of the fixture make_checkpoints.sh, and
