@@ -64,7 +64,7 @@ TEST(Config, ErrorsNameFileLineAndKey) {
             "c.yaml:2: data.train_fraction + data.val_fraction + data.test_fraction must sum to 1");
   EXPECT_EQ(ErrorOf("eval:\n  overlays: -1\n"), "c.yaml:2: eval.overlays must be >= 0");
   EXPECT_EQ(ErrorOf("train:\n  loss: relative\n"),
-            "c.yaml:2: train.loss must be mse for the grasp CNN (relative is for VS models)");
+            "c.yaml:2: train.loss must be mse or l1 for the grasp CNN (relative is for VS models)");
   EXPECT_EQ(ErrorOf("train:\n  target: best\n"), "c.yaml:2: train.target must be fixed, nearest or central");
   EXPECT_EQ(ErrorOf("train:\n  weight_position: 0\n"), "c.yaml:2: train.weight_position must be in (0, 1e6]");
   EXPECT_EQ(ErrorOf("", {"train.weight_angle=-1"}),

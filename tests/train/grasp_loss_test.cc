@@ -31,6 +31,35 @@ TEST(GraspLoss, NearestTargetIsTheMinOverPositivesByHand) {
   EXPECT_THROW(NearestTargetLoss(pred, pred), c10::Error);
 }
 
+TEST(GraspLoss, AbsoluteRectLossIsTheMeanAbsoluteErrorToTheNearestPositiveByHand) {
+  // The instances of the test above: instance 1 is 1 and 3 away per component (mean |e| 1 and 3 ->
+  // min 1); instance 0 sits on a target. With outputs 0.1 off, the absolute loss is 0.1 where the
+  // squared one is 0.01: its pull does not fade with the error.
+  const torch::Tensor pred = torch::tensor({{0.f, 0.f}, {1.f, 1.f}});
+  const torch::Tensor all = torch::tensor({{{5.f, 5.f}, {0.f, 0.f}}, {{2.f, 2.f}, {4.f, 4.f}}});
+  EXPECT_FLOAT_EQ(NearestTargetLoss(pred, all, {}, RectLoss::kAbsolute).item<float>(), (0.f + 1.f) / 2);
+  const torch::Tensor near = torch::tensor({{0.1f, -0.1f}});
+  const torch::Tensor origin = torch::zeros({1, 1, 2});
+  EXPECT_NEAR(NearestTargetLoss(near, origin, {}, RectLoss::kAbsolute).item<float>(), 0.1, 1e-7);
+  EXPECT_NEAR(NearestTargetLoss(near, origin).item<float>(), 0.01, 1e-7);
+  // Weighted: (2 |0.1| + 1 |-0.1|) / 2.
+  EXPECT_NEAR(NearestTargetLoss(near, origin, torch::tensor({2.f, 1.f}), RectLoss::kAbsolute).item<float>(), 0.15, 1e-7);
+  // The gradient is the error's sign over D and B, whatever its size.
+  const torch::Tensor p = near.clone().requires_grad_(true);
+  NearestTargetLoss(p, origin, {}, RectLoss::kAbsolute).backward();
+  EXPECT_FLOAT_EQ(p.grad()[0][0].item<float>(), 0.5f);
+  EXPECT_FLOAT_EQ(p.grad()[0][1].item<float>(), -0.5f);
+  // The cells' loss measures each cell's rectangle the same way: one cell of 4 holds the positive
+  // (0.5, 0.5) (codec units: cell 3 of the 2 x 2 grid); its rectangle is 0.1 off per output, the
+  // other cells hold none; scores sure: the rectangle part alone, mean |e| 0.1 (squared: 0.01).
+  const torch::Tensor positive = torch::tensor({0.5f, 0.5f, 0.2f, 0.1f, 0.3f}).view({1, 1, 5});
+  torch::Tensor cells = torch::zeros({1, 4 * 6});
+  cells.slice(1, 15, 20) = positive.view({5}) + 0.1f;
+  cells.slice(1, 20, 24) = torch::tensor({-40.f, -40.f, -40.f, 40.f});
+  EXPECT_NEAR(HypothesesCellLoss(cells, positive, 4, 1, {}, 0, 1, 0, RectLoss::kAbsolute).item<float>(), 0.1, 1e-5);
+  EXPECT_NEAR(HypothesesCellLoss(cells, positive, 4, 1).item<float>(), 0.01, 1e-5);
+}
+
 TEST(GraspLoss, HypothesesLossIsTheWinnersCostPlusTheRelaxedMeanPlusTheScoresCrossEntropy) {
   // B = 1, K = 2, D = 2, P = 2. Rectangle 0 = (0, 0), rectangle 1 = (3, 3); positives (1, 1) and
   // (3, 4). Costs: rect 0: min(1, (9 + 16) / 2) = 1; rect 1: min((4 + 4) / 2, (0 + 1) / 2) = 0.5.

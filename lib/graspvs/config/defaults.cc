@@ -61,7 +61,8 @@ train:
   collective_timeout_s: 300 # data-parallel (--nproc, torchrun variables): how long the ranks wait
                             # to meet and, at most, for one another in a step (a dead rank: at once)
   loss: mse                 # VS models: mse (the paper) | relative: each pair's squared error
-  loss_floor: 0.3           # over |label|^2 + loss_floor^2 (labels in cm/s, deg/s)
+  loss_floor: 0.3           # over |label|^2 + loss_floor^2 (labels in cm/s, deg/s); grasp CNN:
+                            # mse (the paper) | l1: the rectangle's absolute errors (scores stay BCE)
   target: fixed             # grasp CNN: fixed (the paper: one positive drawn per instance, kept) |
                             # nearest (the positive nearest the prediction: a min over the image's) |
                             # central (every crop of an image: its positive nearest their mean centre)

@@ -19,7 +19,7 @@ std::string GraspTrainConfig::Validate() const {
                                  predict.Validate(), optim.Validate(), train.Validate()})
     if (!why.empty()) return why;
   if (model.input_size != crop.out_size) return "model.input_size must equal crop.out_size";
-  if (loss != "mse") return "train.loss must be mse for the grasp CNN (relative is for VS models)";
+  if (loss != "mse" && loss != "l1") return "train.loss must be mse or l1 for the grasp CNN (relative is for VS models)";
   if (target != "fixed" && target != "nearest" && target != "central")
     return "train.target must be fixed, nearest or central";
   for (const auto& [key, w] : {std::pair<const char*, double>{"weight_position", weight_position},

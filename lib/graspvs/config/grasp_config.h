@@ -34,7 +34,7 @@ struct GraspTrainConfig {
   GraspTargetCodec codec;  // from model.angle and crop.out_size
   OptimOptions optim;
   TrainOptions train;
-  std::string loss = "mse";       // train.loss: the grasp CNN trains on mse only
+  std::string loss = "mse";       // train.loss: mse (the paper's) | l1 (absolute errors of the rectangle)
   std::string target = "fixed";  // train.target: fixed | nearest | central
   // train.weight_*: each output group's weight in the loss's mean over outputs (all 1: plain MSE).
   double weight_position = 1, weight_size = 1, weight_angle = 1;

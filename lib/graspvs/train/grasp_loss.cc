@@ -11,13 +11,14 @@ namespace graspvs {
 
 namespace {
 
-// Each of K rectangles' (weighted) mean squared error to each positive:
+// Each of K rectangles' (weighted) mean squared or absolute error to each positive:
 // rects [B, K, D], positives [B, P, D] -> [B, K, 1, D] - [B, 1, P, D] -> [B, K, P].
-torch::Tensor SquaredErrorToPositives(const torch::Tensor& rects, const at::Tensor& positives,
-                                      const at::Tensor& weights) {
-  torch::Tensor sq = (rects.unsqueeze(2) - positives.unsqueeze(1)).pow(2);
-  if (weights.defined()) sq = sq * weights;
-  return sq.mean(-1);
+torch::Tensor ErrorToPositives(const torch::Tensor& rects, const at::Tensor& positives, const at::Tensor& weights,
+                               RectLoss rect_loss) {
+  const torch::Tensor d = rects.unsqueeze(2) - positives.unsqueeze(1);
+  torch::Tensor e = rect_loss == RectLoss::kAbsolute ? d.abs() : d.pow(2);
+  if (weights.defined()) e = e * weights;
+  return e.mean(-1);
 }
 
 // K hypotheses' outputs (GraspTargetCodec's layout) taken apart for a loss: the rectangles
@@ -27,7 +28,7 @@ struct HypothesesCost {
 };
 
 HypothesesCost CostOfHypotheses(const char* who, const at::Tensor& pred, const at::Tensor& all_targets,
-                                int64_t K, const at::Tensor& weights) {
+                                int64_t K, const at::Tensor& weights, RectLoss rect_loss) {
   TORCH_CHECK(pred.dim() == 2 && all_targets.dim() == 3 && all_targets.size(0) == pred.size(0), who,
               ": pred [B, K (D + 1)] and targets [B, P, D], got ", pred.sizes(), " and ", all_targets.sizes());
   const int64_t B = pred.size(0), D = all_targets.size(2);
@@ -37,28 +38,28 @@ HypothesesCost CostOfHypotheses(const char* who, const at::Tensor& pred, const a
   HypothesesCost h;
   h.rects = pred.slice(1, 0, K * D).reshape({B, K, D});
   h.scores = pred.slice(1, K * D);
-  h.cost = SquaredErrorToPositives(h.rects, all_targets, weights);
+  h.cost = ErrorToPositives(h.rects, all_targets, weights, rect_loss);
   return h;
 }
 
 }  // namespace
 
 at::Tensor NearestTargetLoss(const at::Tensor& pred, const at::Tensor& all_targets,
-                             const at::Tensor& weights) {
+                             const at::Tensor& weights, RectLoss rect_loss) {
   TORCH_CHECK(pred.dim() == 2 && all_targets.dim() == 3 && all_targets.size(0) == pred.size(0) &&
                   all_targets.size(2) == pred.size(1),
               "NearestTargetLoss: pred [B, D] and targets [B, P, D], got ", pred.sizes(), " and ",
               all_targets.sizes());
   TORCH_CHECK(!weights.defined() || (weights.dim() == 1 && weights.size(0) == pred.size(1)),
               "NearestTargetLoss: weights [D], got ", weights.sizes());
-  // Per-positive MSE [B, P] -> min over P -> mean over the batch.
-  return std::get<0>(SquaredErrorToPositives(pred.unsqueeze(1), all_targets, weights).select(1, 0).min(1)).mean();
+  // Per-positive error [B, P] -> min over P -> mean over the batch.
+  return std::get<0>(ErrorToPositives(pred.unsqueeze(1), all_targets, weights, rect_loss).select(1, 0).min(1)).mean();
 }
 
 at::Tensor HypothesesLoss(const at::Tensor& pred, const at::Tensor& all_targets, int hypotheses,
-                          double relax, double score_weight, const at::Tensor& weights) {
+                          double relax, double score_weight, const at::Tensor& weights, RectLoss rect_loss) {
   TORCH_CHECK(hypotheses >= 2, "HypothesesLoss: K >= 2 hypotheses, got ", hypotheses);
-  const HypothesesCost h = CostOfHypotheses("HypothesesLoss", pred, all_targets, hypotheses, weights);
+  const HypothesesCost h = CostOfHypotheses("HypothesesLoss", pred, all_targets, hypotheses, weights, rect_loss);
   const torch::Tensor cost = std::get<0>(h.cost.min(2));  // each rectangle's nearest positive: [B, K]
   const torch::Tensor winner = cost.detach().argmin(1);   // [B]
   const torch::Tensor won = cost.gather(1, winner.unsqueeze(1)).squeeze(1);
@@ -91,14 +92,14 @@ at::Tensor CoversCellMiddles(const at::Tensor& targets, int grid, double fractio
 
 at::Tensor HypothesesCellLoss(const at::Tensor& pred, const at::Tensor& all_targets, int hypotheses,
                               double score_weight, const at::Tensor& weights, double quality, int anchors,
-                              double cover) {
+                              double cover, RectLoss rect_loss) {
   const int64_t G = HypothesesGrid(hypotheses), A = anchors, K = hypotheses * A;
   TORCH_CHECK(quality >= 0, "HypothesesCellLoss: quality >= 0, got ", quality);
   TORCH_CHECK(G > 1, "HypothesesCellLoss: K must be a square > 1, got ", hypotheses);
   TORCH_CHECK(A >= 1, "HypothesesCellLoss: anchors >= 1, got ", anchors);
   TORCH_CHECK(all_targets.dim() == 3 && all_targets.size(2) >= 2, "HypothesesCellLoss: targets [B, P, D >= 2], got ",
               all_targets.sizes());
-  const HypothesesCost h = CostOfHypotheses("HypothesesCellLoss", pred, all_targets, K, weights);
+  const HypothesesCost h = CostOfHypotheses("HypothesesCellLoss", pred, all_targets, K, weights, rect_loss);
   // Each positive's cell: its centre (codec units, [-1, 1] across the input) on the G x G grid;
   // then its rectangle, cell * A + its angle's anchor.
   const torch::Tensor ij = ((all_targets.slice(2, 0, 2) + 1) * (G / 2.0)).floor().clamp(0, G - 1).to(torch::kLong);

@@ -5,6 +5,11 @@
 
 namespace graspvs {
 
+// How a rectangle's error to a positive is measured, per codec output before the (weighted) mean
+// over outputs: squared (train.loss mse, the paper's) or absolute (train.loss l1, whose pull does
+// not fade as the error shrinks, so the last pixels of a centre still train).
+enum class RectLoss { kSquared, kAbsolute };
+
 // train.target nearest: each instance is trained toward the positive rectangle its prediction
 // is nearest to (the MSE of the codec's outputs, min over the image's positives), so the net
 // learns one of the grasps instead of the average of all. pred [B, D], all_targets [B, P, D]
@@ -12,7 +17,7 @@ namespace graspvs {
 // weights: undefined (the plain mean over D) or [D], each output's weight in the mean over D,
 // used both to pick the nearest positive and in the loss (train.weight_*).
 at::Tensor NearestTargetLoss(const at::Tensor& pred, const at::Tensor& all_targets,
-                             const at::Tensor& weights = {});
+                             const at::Tensor& weights = {}, RectLoss rect_loss = RectLoss::kSquared);
 
 // model.hypotheses K > 1: pred [B, K * (D + 1)] (GraspTargetCodec's layout: K rectangles, then K
 // scores), all_targets [B, P, D]. Each rectangle's cost is NearestTargetLoss's per instance (min
@@ -20,7 +25,8 @@ at::Tensor NearestTargetLoss(const at::Tensor& pred, const at::Tensor& all_targe
 // the mean cost of all K (so no rectangle is left untrained) + score_weight * the cross-entropy
 // of the scores toward the winner (so the top score picks it at test time). Means over the batch.
 at::Tensor HypothesesLoss(const at::Tensor& pred, const at::Tensor& all_targets, int hypotheses,
-                          double relax, double score_weight, const at::Tensor& weights = {});
+                          double relax, double score_weight, const at::Tensor& weights = {},
+                          RectLoss rect_loss = RectLoss::kSquared);
 
 // train.hypothesis_assign cell: the K = G x G rectangles are the cells of a grid over the input
 // (row-major), as in Redmon and Angelova's MultiGrasp: rectangle k trains toward the nearest
@@ -39,7 +45,7 @@ at::Tensor HypothesesLoss(const at::Tensor& pred, const at::Tensor& all_targets,
 // cells it lies on (as a grasp-quality map does) instead of living in the one cell of its centre.
 at::Tensor HypothesesCellLoss(const at::Tensor& pred, const at::Tensor& all_targets, int hypotheses,
                               double score_weight, const at::Tensor& weights = {}, double quality = 0,
-                              int anchors = 1, double cover = 0);
+                              int anchors = 1, double cover = 0, RectLoss rect_loss = RectLoss::kSquared);
 
 // [B, G G, P] bool: whether the middle of cell k of the G x G grid (row-major, codec units) lies
 // inside positive p's rectangle shrunk by `fraction` about its centre (|along w| <= f w / 2,

@@ -41,6 +41,7 @@ class GraspTask : public TrainTask {
     model_ = GraspModels().Build(cfg.model.name, cfg.model);
     model_->to(share_.device());  // before the optimiser sees its parameters
     weights_ = GraspOutputWeights(cfg.codec.Dims(), cfg.weight_position, cfg.weight_size, cfg.weight_angle);
+    rect_loss_ = cfg.loss == "l1" ? RectLoss::kAbsolute : RectLoss::kSquared;
     if (weights_.defined()) weights_ = weights_.to(share_.device());
     train_index_ = BuildCropIndex(ds, ImageIndices(ds, splits.train), cfg.crop);
     val_index_ = BuildCropIndex(ds, ImageIndices(ds, splits.val), cfg.crop);
@@ -106,12 +107,13 @@ class GraspTask : public TrainTask {
     if (cfg_.model.hypotheses > 1)  // K rectangles, winner-takes-all or by cell
       return cfg_.hypothesis_assign == "cell"
                  ? HypothesesCellLoss(pred, positives, cfg_.model.hypotheses, cfg_.hypothesis_score_weight, weights_,
-                                      cfg_.hypothesis_score_quality, cfg_.model.angle_anchors, cfg_.hypothesis_cover)
+                                      cfg_.hypothesis_score_quality, cfg_.model.angle_anchors, cfg_.hypothesis_cover,
+                                      rect_loss_)
                  : HypothesesLoss(pred, positives, cfg_.model.hypotheses, cfg_.hypothesis_relax,
-                                  cfg_.hypothesis_score_weight, weights_);
-    if (current_.max_targets > 0 || weights_.defined())
-      // The positive the net is closest to; with one positive, that positive (weighted MSE).
-      return NearestTargetLoss(pred, positives, weights_);
+                                  cfg_.hypothesis_score_weight, weights_, rect_loss_);
+    if (current_.max_targets > 0 || weights_.defined() || rect_loss_ != RectLoss::kSquared)
+      // The positive the net is closest to; with one positive, that positive (weighted).
+      return NearestTargetLoss(pred, positives, weights_, rect_loss_);
     return torch::mse_loss(pred, positives.squeeze(1));  // the paper's loss
   }
   GraspSampling Sampling(int epoch) const {
@@ -144,6 +146,7 @@ class GraspTask : public TrainTask {
   const ImageCache& cache_;
   GraspNet model_{nullptr};
   torch::Tensor weights_;  // train.weight_*; undefined: the plain MSE
+  RectLoss rect_loss_ = RectLoss::kSquared;  // train.loss: mse or l1
   std::vector<CropInstance> train_index_, val_index_;
   RankShare share_;  // this process's part of each batch (all of it alone)
   std::unique_ptr<GraspBatchPrefetcher> prefetch_;
