@@ -151,6 +151,11 @@ TEST_F(Serve, AnswersAsPredictDoesAndRefusesBadRequests) {
     EXPECT_NEAR(got["rect"][k].get<double>(), w[k].get<double>(), 1e-6) << k;
   EXPECT_EQ(got["rect"]["corners"].size(), 4u);
   EXPECT_GT(got["ms"].get<double>(), 0);
+  // As `curl --data-binary @IMG` sends it (application/x-www-form-urlencoded, which httplib would
+  // parse itself and refuse over 8,192 bytes): the same answer.
+  res = cli.Post("/v1/grasp", Bytes(image), "application/x-www-form-urlencoded");
+  ASSERT_EQ(res->status, 200) << res->body;
+  EXPECT_NEAR(nlohmann::json::parse(res->body)["rect"]["x"].get<double>(), w["x"].get<double>(), 1e-6);
   // Multipart with an "image" part works too.
   httplib::MultipartFormDataItems one = {{"image", Bytes(image), "a.png", "image/png"}};
   res = cli.Post("/v1/grasp", one);
@@ -209,7 +214,7 @@ TEST_F(Serve, AnswersAsPredictDoesAndRefusesBadRequests) {
   EXPECT_EQ(server.Threads(), idle_threads);
 
   const std::string metrics = cli.Get("/metrics")->body;
-  EXPECT_NE(metrics.find("graspvs_requests_total{endpoint=\"/v1/grasp\",status=\"200\"} 22"), std::string::npos) << metrics;
+  EXPECT_NE(metrics.find("graspvs_requests_total{endpoint=\"/v1/grasp\",status=\"200\"} 23"), std::string::npos) << metrics;
   EXPECT_NE(metrics.find("graspvs_errors_total{kind=\"bad_image\"} 2"), std::string::npos) << metrics;
   EXPECT_NE(metrics.find("graspvs_request_seconds_count{endpoint=\"/v1/servo\"} 3"), std::string::npos) << metrics;
   EXPECT_EQ(server.Stop(), 0);  // SIGTERM: a clean exit

@@ -116,6 +116,31 @@ struct Metrics {
   }
 };
 
+// The request with its body read through `read` into body (or into files, for multipart/form-data).
+// The POST routes take a content reader so that httplib does not parse the body itself: it caps
+// application/x-www-form-urlencoded bodies, what `curl --data-binary` sends unless told otherwise,
+// at 8,192 bytes and answers 413 (in the compiled library, so the cap cannot be raised).
+// False when the read failed; httplib has then set the status (413 over the body limit, 400).
+bool ReadBody(const httplib::Request& req, const httplib::ContentReader& read, httplib::Request* out) {
+  *out = req;
+  if (req.is_multipart_form_data()) {
+    httplib::MultipartFormData* part = nullptr;
+    return read(
+        [&](const httplib::MultipartFormData& f) {
+          part = &out->files.emplace(f.name, f)->second;
+          return true;
+        },
+        [&](const char* data, size_t n) {
+          part->content.append(data, n);
+          return true;
+        });
+  }
+  return read([&](const char* data, size_t n) {
+    out->body.append(data, n);
+    return true;
+  });
+}
+
 void SetJson(httplib::Response& res, int status, const nlohmann::json& j) {
   res.status = status;
   res.set_content(j.dump() + "\n", "application/json");
@@ -226,7 +251,9 @@ HttpService::HttpService(const std::string& grasp_checkpoint, const std::string&
   s.set_tcp_nodelay(true);  // small answers go out at once, not after the peer's delayed ACK (~40 ms)
   s.set_read_timeout(std::chrono::duration<double>(o.timeout_s));
   s.set_write_timeout(std::chrono::duration<double>(o.timeout_s));
-  s.Post("/v1/grasp", [&m](const httplib::Request& req, httplib::Response& res) {
+  s.Post("/v1/grasp", [&m](const httplib::Request& raw, httplib::Response& res, const httplib::ContentReader& read) {
+    httplib::Request req;
+    if (!ReadBody(raw, read, &req)) return;
     m.Serve("/v1/grasp", &m.grasp, req, res, [&](auto take) {
       // Only the window Predict reads is unfiltered and colour-converted (png_decode.h).
       const cv::Mat img = m.Image(req.is_multipart_form_data() ? m.Part(req, "image") : req.body, "the image",
@@ -236,7 +263,9 @@ HttpService::HttpService(const std::string& grasp_checkpoint, const std::string&
       return nlohmann::json{{"rect", GraspRectJson(take()->Predict(img))}};
     });
   });
-  s.Post("/v1/servo", [&m](const httplib::Request& req, httplib::Response& res) {
+  s.Post("/v1/servo", [&m](const httplib::Request& raw, httplib::Response& res, const httplib::ContentReader& read) {
+    httplib::Request req;
+    if (!ReadBody(raw, read, &req)) return;
     m.Serve("/v1/servo", &m.vs, req, res, [&](auto take) {
       const cv::Mat desired = m.Image(m.Part(req, "desired"), "the desired image");
       const cv::Mat current = m.Image(m.Part(req, "current"), "the current image");
