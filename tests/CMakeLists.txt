@@ -106,12 +106,6 @@ add_test(NAME Package.InstallAndConsume
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/install_and_consume.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${CMAKE_COMMAND})
 set_tests_properties(Package.InstallAndConsume PROPERTIES TIMEOUT 300 LABELS package)
 
-# The analysis scripts under scripts/ that have tests of their own (tests/scripts/test_*.py).
-add_test(NAME Scripts.Python
-  COMMAND /usr/bin/python3 -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}/scripts -p "test_*.py")
-set_tests_properties(Scripts.Python PROPERTIES ENVIRONMENT "GRASPVS_BINARY=$<TARGET_FILE:graspvs>"
-  TIMEOUT 120 LABELS python)
-
 # The Python twin (python/graspvs: the networks, predict's pre/post-processing, the weights file's
 # reader): python/tests/test_twin.py, its end-to-end tests (export, then the twin against `graspvs
 # predict` and `graspvs servo-stream`) on the checkpoints of the fixture make_checkpoints.sh, and
@@ -126,6 +120,14 @@ add_test(NAME Python.Twin
 set_tests_properties(Python.Twin PROPERTIES
   ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/python;GRASPVS_BINARY=$<TARGET_FILE:graspvs>;GRASPVS_REQUIRE_E2E=1;GRASPVS_TEST_CHECKPOINT=${_graspvs_twin_runs}/grasp;GRASPVS_TEST_HYPOTHESES_CHECKPOINT=${_graspvs_twin_runs}/grasp_h3;GRASPVS_TEST_VS_CHECKPOINT=${_graspvs_twin_runs}/vs"
   FIXTURES_REQUIRED python_twin TIMEOUT 600 LABELS python)
+
+# The analysis scripts under scripts/ that have tests of their own (tests/scripts/test_*.py); a
+# grasp run for them from the python_twin fixture.
+add_test(NAME Scripts.Python
+  COMMAND /usr/bin/python3 -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}/scripts -p "test_*.py")
+set_tests_properties(Scripts.Python PROPERTIES
+  ENVIRONMENT "GRASPVS_BINARY=$<TARGET_FILE:graspvs>;GRASPVS_TEST_CHECKPOINT=${_graspvs_twin_runs}/grasp;GRASPVS_SAMPLE_DIR=${PROJECT_SOURCE_DIR}/datasets/cornell-sample"
+  FIXTURES_REQUIRED python_twin TIMEOUT 300 LABELS python)
 
 # The ROS 1 node (apps/graspvs_ros, docs/ros.md), registered when it is built (GRASPVS_ROS): a real
 # roscore on a free port, the node through its launch file on the python_twin fixture's checkpoints,

@@ -97,6 +97,7 @@ TEST(Augment, ImageAndLabelsGoThroughOneMap) {
   in.oy = (range.y_lo + range.y_hi) / 2;
   AugmentOptions a = Full();
   a.brightness = a.contrast = a.saturation = 0;
+  a.shift_px = 25;
   std::vector<Corners> labels;
   for (uint64_t seed = 0; seed < 20; ++seed) {
     const cv::Mat out = AugmentedCrop(image, im, in, crop, a, seed, &labels);
@@ -104,6 +105,42 @@ TEST(Augment, ImageAndLabelsGoThroughOneMap) {
     const cv::Vec3b px = out.at<cv::Vec3b>(static_cast<int>(std::lround(m.y)), static_cast<int>(std::lround(m.x)));
     EXPECT_GT(px[0], 200) << "seed " << seed << " at " << m.x << "," << m.y;
   }
+}
+
+// augment.shift_px alone: every label moves by the same (dx, dy), at most shift_px source pixels
+// (times the crop's scale) per axis, both ways, and spread over the range (not a few places).
+TEST(Augment, ShiftMovesTheWindowWithinShiftPx) {
+  const CornellImage& im = Sample().images[0];
+  const cv::Mat image = cv::imread(im.image_path);
+  const CropOptions crop;
+  CropInstance in;
+  const OffsetRange range = FeasibleOffsets(im, crop);
+  in.ox = (range.x_lo + range.x_hi) / 2;
+  in.oy = (range.y_lo + range.y_hi) / 2;
+  const std::vector<Corners> still = CropLabels(im, in, crop);
+  AugmentOptions a;
+  a.shift_px = 20;
+  EXPECT_TRUE(a.Geometric());
+  const double most = a.shift_px * crop.Scale();
+  double lo_x = 1e9, hi_x = -1e9, lo_y = 1e9, hi_y = -1e9;
+  std::vector<Corners> labels;
+  for (uint64_t seed = 0; seed < 64; ++seed) {
+    AugmentedCrop(image, im, in, crop, a, seed, &labels);
+    ASSERT_EQ(labels.size(), still.size());
+    const double dx = labels[0][0].x - still[0][0].x, dy = labels[0][0].y - still[0][0].y;
+    for (size_t i = 0; i < labels.size(); ++i)
+      for (int j = 0; j < 4; ++j) {
+        ASSERT_NEAR(labels[i][j].x - still[i][j].x, dx, 1e-9);
+        ASSERT_NEAR(labels[i][j].y - still[i][j].y, dy, 1e-9);
+      }
+    ASSERT_LE(std::fabs(dx), most + 1e-9);
+    ASSERT_LE(std::fabs(dy), most + 1e-9);
+    lo_x = std::min(lo_x, dx), hi_x = std::max(hi_x, dx), lo_y = std::min(lo_y, dy), hi_y = std::max(hi_y, dy);
+  }
+  EXPECT_LT(lo_x, -0.7 * most);
+  EXPECT_GT(hi_x, 0.7 * most);
+  EXPECT_LT(lo_y, -0.7 * most);
+  EXPECT_GT(hi_y, 0.7 * most);
 }
 
 TEST(Augment, DrawsAreAFunctionOfTheSeed) {
@@ -200,6 +237,9 @@ TEST(Augment, OptionsValidate) {
   a = {};
   a.invert = 1.5;
   EXPECT_EQ(a.Validate(), "augment.invert must be in [0, 1]");
+  a = {};
+  a.shift_px = -1;
+  EXPECT_EQ(a.Validate(), "augment.shift_px must be in [0, 1000] source pixels");
   a = {};
   a.channel_shuffle = true;
   EXPECT_TRUE(a.Photometric());

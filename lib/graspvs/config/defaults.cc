@@ -85,6 +85,8 @@ augment:                    # training inputs (data/augment.h); these values: of
   scale_max: 1.0
   flip: false               # mirror left-right with probability 1/2; a VS pair: both views, and
                             # up-down too, each with probability 1/2 (the label mirrored with them)
+  shift_px: 0               # grasp crops: the window's centre moved uniform in [-s, s] source px
+                            # per axis (positives are still shifted back inside the crop)
   brightness: 0             # offset uniform in [-b, b] * 255
   contrast: 0               # gain about the mean uniform in [1 - c, 1 + c]
   saturation: 0             # colour about the grey uniform in [1 - s, 1 + s]

@@ -72,6 +72,7 @@ AugmentOptions ReadAugmentOptions(const Config& c) {
   a.scale_min = c.Get<double>("augment.scale_min");
   a.scale_max = c.Get<double>("augment.scale_max");
   a.flip = c.Get<bool>("augment.flip");
+  a.shift_px = c.Get<double>("augment.shift_px");
   a.brightness = c.Get<double>("augment.brightness");
   a.contrast = c.Get<double>("augment.contrast");
   a.saturation = c.Get<double>("augment.saturation");

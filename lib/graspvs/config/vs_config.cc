@@ -111,6 +111,8 @@ std::string VsTrainConfig::Validate() const {
   if (const std::string why = augment.Validate(); !why.empty()) return why;
   if (augment.rotation_deg != 0)
     return "augment.rotation_deg must be 0 for a VS model (a pair is mirrored by augment.flip, not turned)";
+  if (augment.shift_px != 0)
+    return "augment.shift_px must be 0 for a VS model (a shifted view is another camera)";
   if (augment.scale_min != 1 || augment.scale_max != 1)
     return "augment.scale_min and augment.scale_max must be 1 for a VS model (a scaled view is another camera)";
   if (latency_runs < 1) return "eval.latency_runs must be >= 1";

@@ -12,6 +12,7 @@ namespace graspvs {
 
 std::string AugmentOptions::Validate() const {
   if (!(rotation_deg >= 0 && rotation_deg <= 180)) return "augment.rotation_deg must be in [0, 180]";
+  if (!(shift_px >= 0 && shift_px <= 1000)) return "augment.shift_px must be in [0, 1000] source pixels";
   if (!(scale_min > 0 && scale_min <= scale_max && scale_max <= 4))
     return "augment.scale_min must be > 0 and <= augment.scale_max <= 4";
   if (!(brightness >= 0 && brightness < 1)) return "augment.brightness must be in [0, 1)";
@@ -85,8 +86,11 @@ cv::Mat AugmentedCrop(const cv::Mat& image, const CornellImage& im, const CropIn
     const double angle = UniformIn(rng, -a.rotation_deg, a.rotation_deg) * kPi / 180;
     const double scale = UniformIn(rng, a.scale_min, a.scale_max);
     const bool flip = a.flip && rng.Uniform(2) == 1;
-    // p_input = S/2 + k R F (p - c): the window's centre stays at the input's centre.
-    const double cx = in.ox + W / 2, cy = in.oy + W / 2;
+    // Drawn only when enabled, so a config without it sees the same stream as before it existed.
+    const double sx = a.shift_px > 0 ? UniformIn(rng, -a.shift_px, a.shift_px) : 0;
+    const double sy = a.shift_px > 0 ? UniformIn(rng, -a.shift_px, a.shift_px) : 0;
+    // p_input = S/2 + k R F (p - c): the (shifted) window's centre lands at the input's centre.
+    const double cx = in.ox + W / 2 + sx, cy = in.oy + W / 2 + sy;
     double k = scale * S / W;
     const double f = flip ? -1 : 1, ca = std::cos(angle), sa = std::sin(angle);
     auto map = [&](const Point2& p, double k_) {

@@ -28,13 +28,16 @@ struct AugmentOptions {
   double scale_min = 1;     // content scale uniform in [scale_min, scale_max]
   double scale_max = 1;
   bool flip = false;        // mirror left-right with probability 1/2
+  // The window's centre moved by uniform [-s, s] source pixels on each axis: the crop grid's
+  // stride leaves the object at a few places against the network's cells; this fills the rest.
+  double shift_px = 0;
   double brightness = 0;    // offset uniform in [-b, b] * 255
   double contrast = 0;      // gain about the crop's mean uniform in [1 - c, 1 + c]
   double saturation = 0;    // colour about the grey uniform in [1 - s, 1 + s]
   bool channel_shuffle = false;  // the colour channels in a random order (1 of 6)
   double invert = 0;        // the negative image with this probability
 
-  bool Geometric() const { return rotation_deg != 0 || scale_min != 1 || scale_max != 1 || flip; }
+  bool Geometric() const { return rotation_deg != 0 || scale_min != 1 || scale_max != 1 || flip || shift_px != 0; }
   bool Photometric() const {
     return brightness != 0 || contrast != 0 || saturation != 0 || channel_shuffle || invert != 0;
   }
