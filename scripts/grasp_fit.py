@@ -16,7 +16,8 @@ import os
 import re
 import subprocess
 import sys
-import tempfile
+
+from cornell_score import score
 
 
 def main():
@@ -37,27 +38,20 @@ def main():
         sys.exit(f"grasp_fit.py: no pcd*r.png images in {a.root}")
     groups = {"train": [0, 0], "other": [0, 0]}
     misses = []
-    with tempfile.TemporaryDirectory() as tmp:
-        pred_path = os.path.join(tmp, "pred.txt")
-        for image in images:
-            n = int(re.search(r"pcd(\d+)r\.png$", image).group(1))
-            out = subprocess.run([a.graspvs, "--threads", "1", "-q", "predict", "--checkpoint", a.run,
-                                  "--image", image, "--json"], capture_output=True, text=True, check=True).stdout
-            rect = json.loads(out)["rect"]
-            with open(pred_path, "w") as f:
-                for x, y in rect["corners"]:
-                    f.write(f"{x} {y}\n")
-            gt = image[: -len("r.png")] + "cpos.txt"
-            score = json.loads(subprocess.run([a.graspvs, "-q", "score", "--gt", gt, "--pred", pred_path, "--json"],
-                                              capture_output=True, text=True, check=True).stdout)
-            ok = score["success_rate"] >= 1.0
-            g = groups["train" if n in train else "other"]
-            g[0] += int(ok)
-            g[1] += 1
-            if not ok:
-                misses.append({"image": os.path.basename(image), "trained_on": n in train,
-                               "best_jaccard": round(score["predictions"][0]["best_jaccard"], 3),
-                               "rect": {k: round(rect[k], 1) for k in ("x", "y", "w", "h", "theta_deg")}})
+    for image in images:
+        n = int(re.search(r"pcd(\d+)r\.png$", image).group(1))
+        out = subprocess.run([a.graspvs, "--threads", "1", "-q", "predict", "--checkpoint", a.run,
+                              "--image", image, "--json"], capture_output=True, text=True, check=True).stdout
+        rect = json.loads(out)["rect"]
+        p = score(a.graspvs, image[: -len("r.png")] + "cpos.txt", [rect["corners"]])[0]
+        ok = p["success"]
+        g = groups["train" if n in train else "other"]
+        g[0] += int(ok)
+        g[1] += 1
+        if not ok:
+            misses.append({"image": os.path.basename(image), "trained_on": n in train,
+                           "best_jaccard": round(p["best_jaccard"], 3),
+                           "rect": {k: round(rect[k], 1) for k in ("x", "y", "w", "h", "theta_deg")}})
     print(json.dumps({"run": a.run, "train": {"correct": groups["train"][0], "images": groups["train"][1]},
                       "other": {"correct": groups["other"][0], "images": groups["other"][1]},
                       "misses": misses}, indent=1))

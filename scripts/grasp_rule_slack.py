@@ -18,9 +18,9 @@ import json
 import math
 import os
 import statistics
-import subprocess
 import sys
-import tempfile
+
+from cornell_score import score
 
 SCALES = [0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.5]
 
@@ -49,51 +49,44 @@ def main():
     ap.add_argument("--graspvs", default="build/graspvs")
     a = ap.parse_args()
     out = {"scales": SCALES, "runs": []}
-    with tempfile.TemporaryDirectory() as tmp:
-        for run in a.runs:
-            scores = sorted(glob.glob(os.path.join(run, "fold_*", "score.json")))
-            if not scores:
-                sys.exit(f"grasp_rule_slack.py: {run} has no fold_*/score.json: give a finished cv folder")
-            correct = [[0] * len(SCALES) for _ in SCALES]
-            w_ratio, h_ratio, images = [], [], 0
-            for path in scores:
-                for im in json.load(open(path))["per_image"]:
-                    r = im["rect"]
-                    gt = os.path.join(a.root, f"pcd{im['id']:04d}cpos.txt")
-                    if not os.path.isfile(gt):
-                        sys.exit(f"grasp_rule_slack.py: {gt} not found (image {im['id']} of {path})")
-                    theta = math.radians(r["theta_deg"])
-                    pred = os.path.join(tmp, "pred.txt")
-                    with open(pred, "w") as f:
-                        for sw in SCALES:
-                            for sh in SCALES:
-                                for x, y in corners(r["x"], r["y"], r["w"] * sw, r["h"] * sh, theta):
-                                    f.write(f"{x:.6f} {y:.6f}\n")
-                    res = subprocess.run([a.graspvs, "score", "--gt", gt, "--pred", pred, "--json"],
-                                         capture_output=True, text=True)
-                    if res.returncode != 0:
-                        sys.exit(f"grasp_rule_slack.py: graspvs score failed on {gt}: {res.stderr.strip()}")
-                    ok = [p["success"] for p in json.loads(res.stdout)["predictions"]]
-                    base = ok[SCALES.index(1.0) * len(SCALES) + SCALES.index(1.0)]
-                    if base != im["success"]:
-                        sys.exit(f"grasp_rule_slack.py: image {im['id']} of {path}: score disagrees with cv")
-                    for i in range(len(SCALES)):
-                        for j in range(len(SCALES)):
-                            correct[i][j] += ok[i * len(SCALES) + j]
-                    # Size against the label nearest in centre.
-                    near = min(read_labels(gt), key=lambda L: math.hypot(sum(p[0] for p in L) / 4 - r["x"],
-                                                                         sum(p[1] for p in L) / 4 - r["y"]))
-                    w_ratio.append(r["w"] / math.dist(near[0], near[1]))
-                    h_ratio.append(r["h"] / math.dist(near[1], near[2]))
-                    images += 1
-            row = {"run": run, "images": images, "correct": correct,
-                   "w_ratio": statistics.median(w_ratio), "h_ratio": statistics.median(h_ratio)}
-            out["runs"].append(row)
-            print(f"{run}: {images} images; median predicted / nearest label: w {row['w_ratio']:.3f}, "
-                  f"h {row['h_ratio']:.3f}; correct with w x (rows) and h x (columns):", file=sys.stderr)
-            print("        " + " ".join(f"{s:5.1f}" for s in SCALES), file=sys.stderr)
-            for sw, line in zip(SCALES, correct):
-                print(f"  {sw:4.1f}  " + " ".join(f"{n:5d}" for n in line), file=sys.stderr)
+    for run in a.runs:
+        scores = sorted(glob.glob(os.path.join(run, "fold_*", "score.json")))
+        if not scores:
+            sys.exit(f"grasp_rule_slack.py: {run} has no fold_*/score.json: give a finished cv folder")
+        correct = [[0] * len(SCALES) for _ in SCALES]
+        w_ratio, h_ratio, images = [], [], 0
+        for path in scores:
+            for im in json.load(open(path))["per_image"]:
+                r = im["rect"]
+                gt = os.path.join(a.root, f"pcd{im['id']:04d}cpos.txt")
+                if not os.path.isfile(gt):
+                    sys.exit(f"grasp_rule_slack.py: {gt} not found (image {im['id']} of {path})")
+                theta = math.radians(r["theta_deg"])
+                rects = [corners(r["x"], r["y"], r["w"] * sw, r["h"] * sh, theta) for sw in SCALES for sh in SCALES]
+                try:
+                    ok = [p["success"] for p in score(a.graspvs, gt, rects)]
+                except RuntimeError as e:
+                    sys.exit(f"grasp_rule_slack.py: {e}")
+                base = ok[SCALES.index(1.0) * len(SCALES) + SCALES.index(1.0)]
+                if base != im["success"]:
+                    sys.exit(f"grasp_rule_slack.py: image {im['id']} of {path}: score disagrees with cv")
+                for i in range(len(SCALES)):
+                    for j in range(len(SCALES)):
+                        correct[i][j] += ok[i * len(SCALES) + j]
+                # Size against the label nearest in centre.
+                near = min(read_labels(gt), key=lambda L: math.hypot(sum(p[0] for p in L) / 4 - r["x"],
+                                                                     sum(p[1] for p in L) / 4 - r["y"]))
+                w_ratio.append(r["w"] / math.dist(near[0], near[1]))
+                h_ratio.append(r["h"] / math.dist(near[1], near[2]))
+                images += 1
+        row = {"run": run, "images": images, "correct": correct,
+               "w_ratio": statistics.median(w_ratio), "h_ratio": statistics.median(h_ratio)}
+        out["runs"].append(row)
+        print(f"{run}: {images} images; median predicted / nearest label: w {row['w_ratio']:.3f}, "
+              f"h {row['h_ratio']:.3f}; correct with w x (rows) and h x (columns):", file=sys.stderr)
+        print("        " + " ".join(f"{s:5.1f}" for s in SCALES), file=sys.stderr)
+        for sw, line in zip(SCALES, correct):
+            print(f"  {sw:4.1f}  " + " ".join(f"{n:5d}" for n in line), file=sys.stderr)
     print(json.dumps(out))
 
 

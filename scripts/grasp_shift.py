@@ -25,6 +25,8 @@ import urllib.request
 import cv2
 import numpy as np
 
+from cornell_score import score
+
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -57,34 +59,28 @@ def main():
             sys.exit(f"grasp_shift.py: graspvs serve did not start: {log.read().strip()}")
         url = f"http://127.0.0.1:{line}/v1/grasp"
         out = {"run": a.run, "shifts": shifts, "per_image": [], "per_shift": {}}
-        with tempfile.TemporaryDirectory() as tmp:
-            pred = os.path.join(tmp, "pred.txt")
-            for i in ids:
-                image = cv2.imread(os.path.join(a.root, f"pcd{i:04d}r.png"))
-                centres = []
-                with open(pred, "w") as f:
-                    for dy in shifts:
-                        for dx in shifts:
-                            m = np.float32([[1, 0, dx], [0, 1, dy]])
-                            view = cv2.warpAffine(image, m, (image.shape[1], image.shape[0]),
-                                                  borderMode=cv2.BORDER_REPLICATE)
-                            body = cv2.imencode(".png", view)[1].tobytes()
-                            req = urllib.request.Request(url, data=body, headers={"Content-Type": "image/png"})
-                            rect = json.load(urllib.request.urlopen(req))["rect"]
-                            for x, y in rect["corners"]:
-                                f.write(f"{x - dx:.6f} {y - dy:.6f}\n")
-                            centres.append([rect["x"] - dx, rect["y"] - dy])
-                res = subprocess.run([a.graspvs, "score", "--gt", os.path.join(a.root, f"pcd{i:04d}cpos.txt"),
-                                      "--pred", pred, "--json"], capture_output=True, text=True)
-                if res.returncode != 0:
-                    sys.exit(f"grasp_shift.py: graspvs score failed on pcd{i:04d}: {res.stderr.strip()}")
-                ok = [int(p["success"]) for p in json.loads(res.stdout)["predictions"]]
-                out["per_image"].append({"id": i, "correct": sum(ok), "views": len(ok),
-                                         "pattern": "".join(map(str, ok)), "centres": centres})
-                for k, (dy, dx) in enumerate((dy, dx) for dy in shifts for dx in shifts):
-                    key = f"{dx},{dy}"
-                    out["per_shift"][key] = out["per_shift"].get(key, 0) + ok[k]
-                print(f"pcd{i:04d}: {sum(ok)} / {len(ok)} shifts", file=sys.stderr)
+        for i in ids:
+            image = cv2.imread(os.path.join(a.root, f"pcd{i:04d}r.png"))
+            rects, centres = [], []
+            for dy in shifts:
+                for dx in shifts:
+                    m = np.float32([[1, 0, dx], [0, 1, dy]])
+                    view = cv2.warpAffine(image, m, (image.shape[1], image.shape[0]), borderMode=cv2.BORDER_REPLICATE)
+                    body = cv2.imencode(".png", view)[1].tobytes()
+                    req = urllib.request.Request(url, data=body, headers={"Content-Type": "image/png"})
+                    rect = json.load(urllib.request.urlopen(req))["rect"]
+                    rects.append([(x - dx, y - dy) for x, y in rect["corners"]])
+                    centres.append([rect["x"] - dx, rect["y"] - dy])
+            try:
+                ok = [int(p["success"]) for p in score(a.graspvs, os.path.join(a.root, f"pcd{i:04d}cpos.txt"), rects)]
+            except RuntimeError as e:
+                sys.exit(f"grasp_shift.py: {e}")
+            out["per_image"].append({"id": i, "correct": sum(ok), "views": len(ok),
+                                     "pattern": "".join(map(str, ok)), "centres": centres})
+            for k, (dy, dx) in enumerate((dy, dx) for dy in shifts for dx in shifts):
+                key = f"{dx},{dy}"
+                out["per_shift"][key] = out["per_shift"].get(key, 0) + ok[k]
+            print(f"pcd{i:04d}: {sum(ok)} / {len(ok)} shifts", file=sys.stderr)
         out["correct"] = sum(r["correct"] for r in out["per_image"])
         out["views"] = sum(r["views"] for r in out["per_image"])
         print(json.dumps(out))
