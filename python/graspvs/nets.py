@@ -5,7 +5,7 @@ Submodule names are the C++ ones (trunk.h, grasp_net.h, vs_nets.h), so a state d
 load_state_dict(..., strict=True) unchanged:
 
   GraspNet   trunk.{conv1,bn1,conv2,bn2,conv3,bn3,conv4}, head.{fc1,drop,fc2,out}
-  GraspFcn   trunk.* (the same), cell_conv, cell_out
+  GraspFcn   trunk.* (the same), cell_conv, cell_conv2.. (model.head_layers > 1), cell_out
   Vs1        trunk.* (6 channels in, a pool after conv3 too), head.*
   Vs2        encoder.{conv1..bn3}, linear.{conv4,head.*}, angular.{conv4,head.*}
   Vs3        encoder_desired.*, encoder_current.*, decoder.{conv4,head.*}
@@ -146,7 +146,8 @@ class GraspFcn(nn.Module):
     anchors: Final[int]
     dims: Final[int]
 
-    def __init__(self, input_size: int = 224, angle: str = "theta", hypotheses: int = 36, angle_anchors: int = 1):
+    def __init__(self, input_size: int = 224, angle: str = "theta", hypotheses: int = 36, angle_anchors: int = 1,
+                 head_channels: int = 128, head_layers: int = 1):
         super().__init__()
         if angle not in ("theta", "sincos"):
             raise ValueError("angle must be theta or sincos, got %r" % (angle,))
@@ -158,16 +159,31 @@ class GraspFcn(nn.Module):
                 g * g, fine * fine, input_size, hypotheses))
         if not 1 <= angle_anchors <= 8:
             raise ValueError("model.angle_anchors must be in [1, 8]")
+        if not 8 <= head_channels <= 1024:
+            raise ValueError("model.head_channels must be in [8, 1024]")
+        if not 1 <= head_layers <= 4:
+            raise ValueError("model.head_layers must be in [1, 4]")
         last_pool = hypotheses == g * g
         self.grid = g if last_pool else fine
         self.anchors = angle_anchors
         self.dims = grasp_rect_dims(angle)
         self.trunk = ConvTrunk(3, False, True, last_pool)
-        self.cell_conv = nn.Conv2d(128, 128, 3, padding=1)
-        self.cell_out = nn.Conv2d(128, angle_anchors * (self.dims + 1), 1)
+        # the head's 3x3 convolutions: cell_conv, cell_conv2, ... (GraspNetImpl::cell_convs)
+        self.cell_conv = nn.Conv2d(128, head_channels, 3, padding=1)
+        for i in range(2, head_layers + 1):
+            setattr(self, "cell_conv%d" % i, nn.Conv2d(head_channels, head_channels, 3, padding=1))
+        self.cell_out = nn.Conv2d(head_channels, angle_anchors * (self.dims + 1), 1)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        conv = self.cell_out(F.relu(self.cell_conv(self.trunk(x))))
+        x = F.relu(self.cell_conv(self.trunk(x)))
+        # hasattr is decided when TorchScript compiles, so it compiles only the layers this head has
+        if hasattr(self, "cell_conv2"):
+            x = F.relu(self.cell_conv2(x))
+        if hasattr(self, "cell_conv3"):
+            x = F.relu(self.cell_conv3(x))
+        if hasattr(self, "cell_conv4"):
+            x = F.relu(self.cell_conv4(x))
+        conv = self.cell_out(x)
         b, g, a, d = conv.size(0), self.grid, self.anchors, self.dims
         f = conv.view(b, a, d + 1, g, g)
         step = 2.0 / g
@@ -315,7 +331,7 @@ class Vs4(nn.Module):
 VS_CLASSES = {"vs1": Vs1, "vs2": Vs2, "vs3": Vs3, "vs4": Vs4}
 
 _VS_KEYS = ("width", "height", "dropout", "corr_max_displacement", "corr_stride", "fine_grid")
-_GRASP_KEYS = ("input_size", "dropout", "angle", "hypotheses", "angle_anchors")
+_GRASP_KEYS = ("input_size", "dropout", "angle", "hypotheses", "angle_anchors", "head_channels", "head_layers")
 
 
 def build_model(name: str, options: Mapping[str, Any] = None) -> nn.Module:
@@ -326,11 +342,13 @@ def build_model(name: str, options: Mapping[str, Any] = None) -> nn.Module:
         kw = {k: options[k] for k in _GRASP_KEYS if k in options}
         s = int(kw.get("input_size", 224))
         return GraspFcn(s, str(kw.get("angle", "theta")), int(kw.get("hypotheses", trunk_output_side(s, False) ** 2)),
-                        int(kw.get("angle_anchors", 1)))
+                        int(kw.get("angle_anchors", 1)), int(kw.get("head_channels", 128)), int(kw.get("head_layers", 1)))
     if name in GRASP_MODELS:
         kw = {k: options[k] for k in _GRASP_KEYS if k in options}
         if int(kw.get("angle_anchors", 1)) != 1:
             raise ValueError("model.angle_anchors needs grasp_fcn, not %s" % name)
+        if int(kw.get("head_channels", 128)) != 128 or int(kw.get("head_layers", 1)) != 1:
+            raise ValueError("model.head_channels and model.head_layers need grasp_fcn, not %s" % name)
         return GraspNet(int(kw.get("input_size", 224)), float(kw.get("dropout", 0.5)), str(kw.get("angle", "theta")),
                         int(kw.get("hypotheses", 1)))
     if name in VS_CLASSES:

@@ -88,7 +88,8 @@ def make_meta(model_name: str, options: Optional[Mapping[str, Any]] = None, *,
         cells = nets.trunk_output_side(s, False) ** 2 if model_name == "grasp_fcn" else 1
         opts = {"input_size": s, "dropout": float(o.get("dropout", 0.5)),
                 "angle": str(o.get("angle", "theta")), "hypotheses": int(o.get("hypotheses", cells)),
-                "angle_anchors": int(o.get("angle_anchors", 1))}
+                "angle_anchors": int(o.get("angle_anchors", 1)), "head_channels": int(o.get("head_channels", 128)),
+                "head_layers": int(o.get("head_layers", 1))}
         k = opts["hypotheses"] * opts["angle_anchors"]  # the codec's rectangles: grasp_fcn's cells x anchors
         meta: Dict[str, Any] = {
             "kind": "grasp", "model": model_name, "options": opts,

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include <algorithm>
+
 #include "graspvs/models/catalog.h"
 
 namespace graspvs {
@@ -113,6 +115,47 @@ TEST(GraspNet, AngleAnchorsAreRectanglesOfEachCellInTurn) {
   o.hypotheses = 36;
   o.angle_anchors = 9;
   EXPECT_EQ(o.Validate(), "model.angle_anchors must be in [1, 8]");
+}
+
+// model.head_layers L, model.head_channels C: L 3x3 convolutions of C channels before the 1x1
+// output, the first named cell_conv as in the one-layer head (whose checkpoints must still load),
+// the others cell_conv2, ...; each one's ReLU is there (a negative bias of the last layer zeroes
+// every output but cell_out's bias).
+TEST(GraspNet, TheHeadsDepthAndWidthAreOptionsWithTheOneLayerHeadsNames) {
+  ModelOptions o;
+  o.name = "grasp_fcn";
+  o.angle = "sincos";
+  o.hypotheses = 36;
+  o.head_channels = 64;
+  o.head_layers = 3;
+  ASSERT_EQ(o.Validate(), "");
+  GraspNet net = GraspModels().Build("grasp_fcn", o);
+  ConvTrunk trunk(TrunkOptions{3, false});
+  EXPECT_EQ(CountTrainable(*net),
+            CountTrainable(*trunk) + (128 * 64 * 9 + 64) + 2 * (64 * 64 * 9 + 64) + (64 * 7 + 7));
+  std::vector<std::string> names;
+  for (const auto& p : net->named_parameters()) names.push_back(p.key());
+  for (const char* want : {"cell_conv.weight", "cell_conv2.weight", "cell_conv3.bias", "cell_out.weight"})
+    EXPECT_NE(std::find(names.begin(), names.end(), want), names.end()) << want;
+  EXPECT_EQ(std::count_if(names.begin(), names.end(), [](const std::string& n) { return n.rfind("cell_conv", 0) == 0; }), 6);
+  ASSERT_EQ(net->cell_convs.size(), 3u);
+  EXPECT_EQ(GraspNetImpl::CellConvName(2), "cell_conv3");
+  net->eval();
+  torch::NoGradGuard g;
+  net->cell_convs.back()->bias.fill_(-1e6);  // every input to cell_out ReLU'd to 0
+  net->cell_out->bias.fill_(0.5);
+  const torch::Tensor y = net->forward(torch::randn({1, 3, 224, 224}));
+  ASSERT_EQ(y.size(1), 36 * 7);
+  EXPECT_FLOAT_EQ(y[0][6 * 36].item<float>(), 0.5f);  // a score: the bias alone
+  o.head_layers = 5;
+  EXPECT_EQ(o.Validate(), "model.head_layers must be in [1, 4]");
+  o.head_layers = 2;
+  o.head_channels = 4;
+  EXPECT_EQ(o.Validate(), "model.head_channels must be in [8, 1024]");
+  o.name = "grasp_cnn";
+  o.hypotheses = 1;
+  o.head_channels = 128;
+  EXPECT_EQ(o.Validate(), "model.head_channels and model.head_layers need model.name grasp_fcn (its cells), got grasp_cnn");
 }
 
 }  // namespace

@@ -36,13 +36,14 @@ const std::vector<std::string> kModels = {"grasp_cnn", "grasp_fcn", "vs1", "vs2"
 bool IsGrasp(const std::string& name) { return name.rfind("grasp_", 0) == 0; }
 
 // A checkpoint of `name` (VS models at 320x180, the recipe's size; grasp_fcn as
-// configs/grasp_sample.yaml has it, 6 x 6 cells of three anchors, or `cells` 144) with seeded
+// configs/grasp_sample.yaml has it, 6 x 6 cells of three anchors, or `cells` 144; its head two
+// 3x3 convolutions of 64 channels, so the exporters walk more than the first) with seeded
 // weights, batch norms far from the identity and outputs of order 1, saved as the trainer saves one.
 std::string MakeCheckpoint(const TempDir& t, const std::string& name, int cells = 36) {
   const std::string yaml =
       name == "grasp_cnn"   ? "model: {angle: sincos}\npredict: {rotations: 4, mirror: true}\n"
       : name == "grasp_fcn" ? "model: {name: grasp_fcn, angle: sincos, hypotheses: " + std::to_string(cells) +
-                                  ", angle_anchors: 3}\ntrain: {hypothesis_assign: cell}\n"
+                                  ", angle_anchors: 3, head_layers: 2, head_channels: 64}\ntrain: {hypothesis_assign: cell}\n"
                             : "model: {name: " + name + ", width: 320, height: 180}\n";
   const Config cfg = Config::FromYaml(yaml, "test");
   torch::manual_seed(7);
@@ -225,6 +226,8 @@ TEST(ExportFcn, TheFinerGridAndTheMetaOfItsCells) {
   const ExportModel m = LoadExportModel(ckpt);
   EXPECT_EQ(m.meta.at("options").at("hypotheses"), 144);
   EXPECT_EQ(m.meta.at("options").at("angle_anchors"), 3);
+  EXPECT_EQ(m.meta.at("options").at("head_layers"), 2);
+  EXPECT_EQ(m.meta.at("options").at("head_channels"), 64);
   EXPECT_EQ(m.meta.at("output").at("hypotheses"), 432);              // 144 cells x 3 anchors
   EXPECT_EQ(m.meta.at("output").at("dims"), 432 * 7);                // 6 values and a score each
   torch::manual_seed(11);

@@ -190,13 +190,19 @@ TEST(GraspEngine, OneOneDnnInTheProcess) {
   }
 }
 
-// grasp_fcn (the shipped recipe's network: 6 x 6 cells of three anchors, and the 12 x 12 grid
-// without the trunk's last pool) on every path equals its eval-mode module at batch 1 and 3.
+// grasp_fcn (the shipped recipe's network: 6 x 6 cells of three anchors, the 12 x 12 grid
+// without the trunk's last pool, and 6 x 6 with a head of two 3x3 convolutions of 64 channels) on
+// every path equals its eval-mode module at batch 1 and 3.
 TEST(GraspEngine, TheCellsNetworkMatchesItsModule) {
-  for (int cells : {36, 144}) {
+  for (int cells : {36, 144, -36}) {
     ModelOptions o;
     o.name = "grasp_fcn";
     o.angle = "sincos";
+    if (cells < 0) {
+      cells = -cells;
+      o.head_layers = 2;
+      o.head_channels = 64;
+    }
     o.hypotheses = cells;
     o.angle_anchors = 3;
     torch::manual_seed(5);

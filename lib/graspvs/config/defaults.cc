@@ -25,6 +25,8 @@ model:
   angle: theta              # grasp CNN: theta (the paper's 5 outputs) | sincos (cos 2t, sin 2t: 6)
   hypotheses: 1             # grasp CNN: 1 (the paper's one rectangle) | K: K rectangles with a score each
   angle_anchors: 1          # grasp_fcn: rectangles per cell, anchor a for grasps nearest a * 180 / A deg
+  head_channels: 128        # grasp_fcn: channels of each 3x3 convolution of its head...
+  head_layers: 1            # ...and how many (before the 1x1 output)
   width: 640                # VS models: input size; views are resized to it (INTER_AREA)
   height: 360
   linear_scale: 100         # VS network output per m/s of the label: outputs in cm/s

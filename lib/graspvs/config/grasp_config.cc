@@ -72,6 +72,8 @@ GraspTrainConfig ReadGraspConfig(const Config& c) {
   g.model.angle = c.Get<std::string>("model.angle");
   g.model.hypotheses = c.Get<int>("model.hypotheses");
   g.model.angle_anchors = c.Get<int>("model.angle_anchors");
+  g.model.head_channels = c.Get<int>("model.head_channels");
+  g.model.head_layers = c.Get<int>("model.head_layers");
 
   g.augment = ReadAugmentOptions(c);
 

@@ -25,9 +25,14 @@ GraspNetImpl::GraspNetImpl(const ModelOptions& o) {
   const std::string why = o.Validate();  // one check of the cells' count, for configs and direct builds
   TORCH_CHECK(why.empty(), "grasp_fcn: ", why);
   using torch::nn::Conv2dOptions;
-  cell_conv = register_module("cell_conv", torch::nn::Conv2d(Conv2dOptions(128, 128, 3).padding(1)));
+  int64_t in = trunk->OutputChannels();
+  for (int i = 0; i < o.head_layers; ++i) {
+    cell_convs.push_back(
+        register_module(CellConvName(i), torch::nn::Conv2d(Conv2dOptions(in, o.head_channels, 3).padding(1))));
+    in = o.head_channels;
+  }
   anchors_ = o.angle_anchors;
-  cell_out = register_module("cell_out", torch::nn::Conv2d(Conv2dOptions(128, o.Outputs() / o.hypotheses, 1)));
+  cell_out = register_module("cell_out", torch::nn::Conv2d(Conv2dOptions(in, o.Outputs() / o.hypotheses, 1)));
 }
 
 torch::Tensor GraspNetImpl::forward(torch::Tensor x) {
@@ -40,7 +45,9 @@ at::Tensor CellMiddles(int64_t grid, const at::Tensor& like) {
 }
 
 torch::Tensor GraspNetImpl::CellsForward(const torch::Tensor& features) {
-  const torch::Tensor conv = cell_out->forward(torch::relu(cell_conv->forward(features)));  // [B, A (D + 1), G, G]
+  torch::Tensor x = features;
+  for (auto& conv : cell_convs) x = torch::relu(conv->forward(x));
+  const torch::Tensor conv = cell_out->forward(x);  // [B, A (D + 1), G, G]
   const int64_t B = conv.size(0), G = conv.size(2), A = anchors_, D = conv.size(1) / A - 1;
   return CellsLayout(conv.view({B, A, D + 1, G, G}).permute({0, 3, 4, 1, 2}));
 }

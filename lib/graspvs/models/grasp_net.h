@@ -5,6 +5,7 @@
 #include <torch/nn/module.h>
 
 #include <string>
+#include <vector>
 
 #include "graspvs/models/options.h"
 #include "graspvs/models/registry.h"
@@ -17,7 +18,7 @@ namespace graspvs {
 // linear 5. ReLU after every layer but the last.
 // grasp_fcn: the same trunk, then a convolutional head over its G x G cells (6 x 6 at 224; with
 // model.hypotheses 144, conv4's 12 x 12 map before the trunk's last pool, cells of 19 px):
-// conv 3x3 128 + ReLU, conv 1x1 to one rectangle and one score per cell (GraspTargetCodec's
+// conv 3x3 128 + ReLU (model.head_layers such convolutions of model.head_channels), conv 1x1 to one rectangle and one score per cell (GraspTargetCodec's
 // hypotheses layout, K = G x G, row-major; with model.angle_anchors A, A rectangles and scores
 // per cell, rectangle k = cell * A + anchor). Each cell's centre is its own offset from the cell's
 // middle, so the head is the same at every place of the image (translation-equivariant) where
@@ -32,7 +33,11 @@ class GraspNetImpl : public torch::nn::Module {
 
   ConvTrunk trunk{nullptr};
   RegressionHead head{nullptr};                              // grasp_cnn
-  torch::nn::Conv2d cell_conv{nullptr}, cell_out{nullptr};  // grasp_fcn
+  // grasp_fcn: its head's 3x3 convolutions in order, named cell_conv (the one-layer head's name,
+  // so its checkpoints load), cell_conv2, ...; then cell_out, the 1x1.
+  std::vector<torch::nn::Conv2d> cell_convs;
+  torch::nn::Conv2d cell_out{nullptr};
+  static std::string CellConvName(size_t i) { return i == 0 ? "cell_conv" : "cell_conv" + std::to_string(i + 1); }
 
  private:
   torch::Tensor CellsForward(const torch::Tensor& features);

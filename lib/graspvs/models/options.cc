@@ -19,6 +19,10 @@ std::string ModelOptions::Validate() const {
              std::to_string(input_size) + ", or " + std::to_string(fine) + " x " + std::to_string(fine) +
              " before the trunk's last pool), got " + std::to_string(hypotheses);
     if (angle_anchors < 1 || angle_anchors > 8) return "model.angle_anchors must be in [1, 8]";
+    if (head_channels < 8 || head_channels > 1024) return "model.head_channels must be in [8, 1024]";
+    if (head_layers < 1 || head_layers > 4) return "model.head_layers must be in [1, 4]";
+  } else if (head_channels != 128 || head_layers != 1) {
+    return "model.head_channels and model.head_layers need model.name grasp_fcn (its cells), got " + name;
   } else if (hypotheses < 1 || hypotheses > 16) {
     return "model.hypotheses must be in [1, 16]";
   } else if (angle_anchors != 1) {

@@ -26,6 +26,10 @@ struct ModelOptions {
   // whose angle is nearest a * 180 / A degrees (oriented anchors), so that one cell's two grasps
   // across each other train two outputs instead of pulling one between them. 1: one per cell.
   int angle_anchors = 1;
+  // grasp_fcn's head before its 1x1 output: head_layers 3x3 convolutions of head_channels each
+  // (ReLU after each); 1 x 128 is the head it shipped with.
+  int head_channels = 128;
+  int head_layers = 1;
 
   int Rectangles() const { return hypotheses * angle_anchors; }  // the codec's K
   int Outputs() const;  // the network's output width (GraspOutputs of Rectangles())

@@ -86,7 +86,8 @@ ExportModel LoadExportModel(const std::string& path) {
     m.name = g.model.name;
     m.module = GraspModels().Build(g.model.name, g.model).ptr();
     m.meta["options"] = {{"input_size", g.model.input_size}, {"dropout", g.model.dropout}, {"angle", g.model.angle},
-                          {"hypotheses", g.model.hypotheses}, {"angle_anchors", g.model.angle_anchors}};
+                          {"hypotheses", g.model.hypotheses}, {"angle_anchors", g.model.angle_anchors},
+                          {"head_channels", g.model.head_channels}, {"head_layers", g.model.head_layers}};
     m.meta["inputs"] = {Input("image", g.crop.out_size, g.crop.out_size)};
     m.meta["output"] = {{"name", "grasp"}, {"dims", g.codec.Outputs()}, {"angle", g.model.angle},
                         {"hypotheses", g.codec.hypotheses},  // the rectangles: grasp_fcn's cells x anchors
@@ -144,7 +145,10 @@ std::string WriteNet(const ExportModel& m, const std::vector<std::string>& in, N
     const std::string features = Trunk(w, *g->trunk, "trunk", in.at(0));
     if (g->head) return Head(w, "head", w.Flatten(features));
     // grasp_fcn: the cells' head, then GraspNetImpl::CellsForward's layout.
-    const std::string conv = Conv(w, w.Relu(Conv(w, features, g->cell_conv, "cell_conv")), g->cell_out, "cell_out");
+    std::string x = features;
+    for (size_t i = 0; i < g->cell_convs.size(); ++i)
+      x = w.Relu(Conv(w, x, g->cell_convs[i], GraspNetImpl::CellConvName(i)));
+    const std::string conv = Conv(w, x, g->cell_out, "cell_out");
     const int64_t grid = g->trunk->OutputSide(m.meta.at("options").at("input_size").get<int64_t>());
     const int64_t anchors = g->anchors(), dims = g->cell_out->options.out_channels() / anchors - 1;
     return w.Cells(conv, grid, anchors, dims);

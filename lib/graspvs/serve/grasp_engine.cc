@@ -26,8 +26,8 @@ class GraspEngine {
     std::vector<ConvLayer> convs = FoldTrunk(t);
     if (model->head) {
       head_ = SnapshotHead(*model->head);
-    } else {  // grasp_fcn: cell_conv (ReLU) ends the chain; cell_out, a 1x1 convolution, is a product
-      convs.push_back(FoldConv(model->cell_conv, nullptr, false));
+    } else {  // grasp_fcn: the cells' 3x3 convolutions (ReLU) end the chain; cell_out, 1x1, is a product
+      for (const auto& conv : model->cell_convs) convs.push_back(FoldConv(conv, nullptr, false));
       const torch::nn::Conv2d& out = model->cell_out;
       cells_ = {out->weight.detach().flatten(1).clone(), out->bias.detach().clone(), false};
       anchors_ = model->anchors();
