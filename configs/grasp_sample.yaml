@@ -12,8 +12,8 @@
 # whole image. Trained on every image and kept at its last epoch: picking the epoch on a
 # one-object validation split cost 3.3 images of 85 (docs/training.md, "The last epoch"); an
 # ensemble of three such models gained nothing (train.ensemble). Its accuracy on new objects is
-# the cross-validation's (90.6 % object-wise, one seed; image-wise 85.9 % with seed 0, 87.1 % the
-# mean of five seeds: docs/training.md). About 6-12 minutes on 1 core
+# the cross-validation's (89.4 % object-wise, seed 0; image-wise 88.2 %, the mean of five seeds:
+# docs/training.md, "A wider head"). About 6-12 minutes on 1 core
 # with AVX-512 BF16, 16 on 2 cores of a CPU without it (float32).
 #
 #   build/graspvs train --config configs/grasp_sample.yaml --out runs/grasp_sample
@@ -29,6 +29,8 @@ model:
   name: grasp_fcn
   hypotheses: 36            # its 6 x 6 cells at crop.out_size 224
   angle_anchors: 3          # rectangles per cell (90.6 % against 84.7 % with 1: docs/training.md)
+  head_layers: 2            # two 3x3 convolutions of 256 before the 1x1 output (docs/training.md,
+  head_channels: 256        # "A wider head": image-wise 75.5 against 73.8 / 85 over four seeds)
   angle: sincos
 optim:
   lr_schedule: cosine

@@ -79,7 +79,7 @@ TEST(Cli, ExportFormatsAndErrors) {
 }
 
 // The shipped grasp recipe's network (configs/grasp_sample.yaml: grasp_fcn, 6 x 6 cells of three
-// angle anchors): exported, its weights file in the Python twin gives graspvs predict's rectangle.
+// angle anchors, a head of two 3x3 convolutions of 256): exported, its weights file in the Python twin gives graspvs predict's rectangle.
 TEST(Cli, ExportOfTheShippedGraspNetwork) {
   TempDir t;
   const std::string tiny = " --config " + std::string(GRASPVS_SOURCE_DIR) + "/configs/grasp_sample.yaml --set data.root=" +
@@ -90,7 +90,7 @@ TEST(Cli, ExportOfTheShippedGraspNetwork) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j.at("model"), "grasp_fcn");
-  EXPECT_EQ(j.at("parameters"), 451681);
+  EXPECT_EQ(j.at("parameters"), 1192033);  // docs/models.md: 301,388 + 295,168 + 590,080 + 5,397
   EXPECT_EQ(j.at("output").at("hypotheses"), 108);  // 36 cells x 3 anchors
   for (const std::string image : {"pcd0100r.png", "pcd0150r.png"}) {
     nlohmann::json a, b;
