@@ -18,9 +18,10 @@ namespace graspvs {
 // linear 5. ReLU after every layer but the last.
 // grasp_fcn: the same trunk, then a convolutional head over its G x G cells (6 x 6 at 224; with
 // model.hypotheses 144, conv4's 12 x 12 map before the trunk's last pool, cells of 19 px):
-// conv 3x3 128 + ReLU (model.head_layers such convolutions of model.head_channels), conv 1x1 to one rectangle and one score per cell (GraspTargetCodec's
-// hypotheses layout, K = G x G, row-major; with model.angle_anchors A, A rectangles and scores
-// per cell, rectangle k = cell * A + anchor). Each cell's centre is its own offset from the cell's
+// conv 3x3 128 + ReLU (model.head_layers such convolutions of model.head_channels), conv 1x1 to
+// one rectangle and one score per cell (GraspTargetCodec's hypotheses layout, K = G x G,
+// row-major; with model.angle_anchors A, A rectangles and scores per cell, rectangle k = cell * A
+// + anchor). Each cell's centre is its own offset from the cell's
 // middle, so the head is the same at every place of the image (translation-equivariant) where
 // the paper's fully connected head must learn every place apart.
 class GraspNetImpl : public torch::nn::Module {

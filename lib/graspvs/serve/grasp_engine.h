@@ -11,7 +11,8 @@
 //    once; for stride-1 3x3 convolutions Winograd and direct are both built on the first call
 //    with a new shape, timed, and the faster kept;
 //  - the fully connected layers run as BLAS matrix-vector products (batch 1) or products;
-//    grasp_fcn's cell_conv joins the chain and its 1x1 cell_out is one product over the cells.
+//    grasp_fcn's 3x3 cell convolutions (cell_convs) join the chain and its 1x1 cell_out is one
+//    product over the cells.
 // With options.onednn off (or in a build without oneDNN, or if oneDNN has no plan for a shape:
 // a warning) the convolutions run as LibTorch's prepacked mkldnn ops instead (what
 // torch.jit.optimize_for_inference uses); same results, ~25% slower. DescribeGraspEngine says which.
