@@ -71,13 +71,19 @@ TEST(GraspNet, ConvolutionalCellsAreOffsetsFromTheirMiddles) { ExpectCellsAreOff
 
 TEST(GraspNet, FineConvolutionalCellsAreConv4sMapBeforeItsPool) { ExpectCellsAreOffsetsFromTheirMiddles(12); }
 
-// model.angle_anchors A: A rectangles and scores per cell, rectangle k = cell * A + anchor, each
-// anchor's channels its own block of the 1x1 conv's A (D + 1) outputs.
-TEST(GraspNet, AngleAnchorsAreRectanglesOfEachCellInTurn) {
+// grasp_fcn on its 6 x 6 cells at 224, the angle as (cos 2t, sin 2t).
+ModelOptions FcnOptions() {
   ModelOptions o;
   o.name = "grasp_fcn";
   o.angle = "sincos";
   o.hypotheses = 36;
+  return o;
+}
+
+// model.angle_anchors A: A rectangles and scores per cell, rectangle k = cell * A + anchor, each
+// anchor's channels its own block of the 1x1 conv's A (D + 1) outputs.
+TEST(GraspNet, AngleAnchorsAreRectanglesOfEachCellInTurn) {
+  ModelOptions o = FcnOptions();
   o.angle_anchors = 3;
   ASSERT_EQ(o.Validate(), "");
   EXPECT_EQ(o.Rectangles(), 108);
@@ -122,10 +128,7 @@ TEST(GraspNet, AngleAnchorsAreRectanglesOfEachCellInTurn) {
 // the others cell_conv2, ...; each one's ReLU is there (a negative bias of the last layer zeroes
 // every output but cell_out's bias).
 TEST(GraspNet, TheHeadsDepthAndWidthAreOptionsWithTheOneLayerHeadsNames) {
-  ModelOptions o;
-  o.name = "grasp_fcn";
-  o.angle = "sincos";
-  o.hypotheses = 36;
+  ModelOptions o = FcnOptions();
   o.head_channels = 64;
   o.head_layers = 3;
   ASSERT_EQ(o.Validate(), "");
