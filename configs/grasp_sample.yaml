@@ -30,7 +30,7 @@ model:
   hypotheses: 36            # its 6 x 6 cells at crop.out_size 224
   angle_anchors: 3          # rectangles per cell (90.6 % against 84.7 % with 1: docs/training.md)
   head_layers: 2            # two 3x3 convolutions of 256 before the 1x1 output (docs/training.md,
-  head_channels: 256        # "A wider head": image-wise 75.5 against 73.8 / 85 over four seeds)
+  head_channels: 256        # "A wider head": image-wise 75.0 against 74.0 / 85 over five seeds)
   angle: sincos
 optim:
   lr_schedule: cosine
