@@ -12,9 +12,9 @@
 # whole image. Trained on every image and kept at its last epoch: picking the epoch on a
 # one-object validation split cost 3.3 images of 85 (docs/training.md, "The last epoch"); an
 # ensemble of three such models gained nothing (train.ensemble). Its accuracy on new objects is
-# the cross-validation's (89.4 % object-wise, the mean of three seeds; image-wise 88.2 %, the mean of five seeds:
-# docs/training.md, "A wider head"). About 6-12 minutes on 1 core
-# with AVX-512 BF16, 16 on 2 cores of a CPU without it (float32).
+# the cross-validation's (89.4 % object-wise, the mean of three seeds; image-wise 88.2 %, the
+# mean of five seeds: docs/training.md, "A wider head"). About 6-12 minutes on 1 core with
+# AVX-512 BF16, 16 on 2 cores of a CPU without it (float32).
 #
 #   build/graspvs train --config configs/grasp_sample.yaml --out runs/grasp_sample
 #   build/graspvs cv --config configs/grasp_sample.yaml --folds 5 --out runs/cv/fcn
