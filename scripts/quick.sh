@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The main job on the bundled Cornell sample: summarise the data, train the grasp CNN with
-# configs/grasp_quick.yaml image-wise and object-wise, evaluate both on their test splits and
-# print the accuracies. Run scripts/setup.sh first. Writes runs/quick/ (replaced on each run).
+# configs/grasp_quick_fcn.yaml (the shipped recipe's network on half its schedule) image-wise and
+# object-wise, evaluate both on their test splits and print the accuracies. Run scripts/setup.sh
+# first. Writes runs/quick/ (replaced on each run).
 #
 #   scripts/quick.sh [--threads N] [--set key=value ...]   (extra flags go to `graspvs train`)
 set -euo pipefail
@@ -15,6 +16,7 @@ while (($#)); do
   esac
 done
 bin=build/graspvs
+cfg=configs/grasp_quick_fcn.yaml
 out=runs/quick
 rm -rf "$out"
 mkdir -p "$out"
@@ -22,8 +24,8 @@ mkdir -p "$out"
 "$bin" -q dataset --out "$out/data" --stride 40
 for split in iw ow; do
   echo
-  echo "== training the grasp CNN, $split split (configs/grasp_quick.yaml) =="
-  "$bin" --threads "$threads" train --config configs/grasp_quick.yaml --out "$out/$split" \
+  echo "== training the grasp CNN, $split split ($cfg) =="
+  "$bin" --threads "$threads" train --config "$cfg" --out "$out/$split" \
     --set data.split=$split "${extra[@]}"
   "$bin" --threads "$threads" -q eval --run "$out/$split" --json >"$out/$split/eval.json"
 done
