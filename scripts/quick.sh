@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
-# The main job on the bundled Cornell sample: summarise the data, train the grasp CNN with
-# configs/grasp_quick_fcn.yaml (the shipped recipe's network on half its schedule) image-wise and
-# object-wise, evaluate both on their test splits and print the accuracies. Run scripts/setup.sh
-# first. Writes runs/quick/ (replaced on each run).
+# The main job on the bundled Cornell sample: summarise the data, train the grasp CNN with the
+# shipped recipe (configs/grasp_sample.yaml) on half its schedule, 16 epochs, and on 85 % of the
+# images, image-wise and object-wise; evaluate both on the 15 % left out and print the
+# accuracies. Run scripts/setup.sh first. Writes runs/quick/ (replaced on each run).
 #
 #   scripts/quick.sh [--threads N] [--set key=value ...]   (extra flags go to `graspvs train`)
 set -euo pipefail
@@ -16,7 +16,8 @@ while (($#)); do
   esac
 done
 bin=build/graspvs
-cfg=configs/grasp_quick_fcn.yaml
+cfg=configs/grasp_sample.yaml
+quick=(--set train.epochs=16 --set data.train_fraction=0.85 --set data.test_fraction=0.15)
 out=runs/quick
 rm -rf "$out"
 mkdir -p "$out"
@@ -24,9 +25,9 @@ mkdir -p "$out"
 "$bin" -q dataset --out "$out/data" --stride 40
 for split in iw ow; do
   echo
-  echo "== training the grasp CNN, $split split ($cfg) =="
+  echo "== training the grasp CNN, $split split ($cfg, 16 epochs) =="
   "$bin" --threads "$threads" train --config "$cfg" --out "$out/$split" \
-    --set data.split=$split "${extra[@]}"
+    "${quick[@]}" --set data.split=$split "${extra[@]}"
   "$bin" --threads "$threads" -q eval --run "$out/$split" --json >"$out/$split/eval.json"
 done
 
