@@ -18,6 +18,7 @@
 #
 #   build/graspvs train --config configs/grasp_sample.yaml --out runs/grasp_sample
 #   build/graspvs cv --config configs/grasp_sample.yaml --folds 5 --out runs/cv/fcn
+# scripts/quick.sh (the main job) trains this recipe too, at 16 epochs on 85 % of the images.
 data:
   split: ow
   train_fraction: 1.0       # every image trains: nothing is held out to pick an epoch (train.select)
