@@ -12,6 +12,7 @@ void RegisterServe(CLI::App& root) {
   auto* cmd = root.add_subcommand("serve", "serve the grasp and VS models over HTTP (docs/serve.md)");
   static std::string grasp_checkpoint, vs_checkpoint;
   static ServeOptions o;
+  static bool json = false;
   cmd->add_option("--grasp-checkpoint", grasp_checkpoint, "grasp checkpoint or run folder (POST /v1/grasp)");
   cmd->add_option("--vs-checkpoint", vs_checkpoint, "VS checkpoint or run folder (POST /v1/servo)");
   cmd->add_option("--host", o.host, "address to listen on")->capture_default_str();
@@ -22,6 +23,8 @@ void RegisterServe(CLI::App& root) {
   cmd->add_option("--image-pixels", o.max_image_pixels, "larger images get 413")->capture_default_str();
   cmd->add_option("--timeout", o.timeout_s, "connection read/write timeout and longest wait for a model, s")
       ->capture_default_str();
+  cmd->add_flag("--json", json, "once listening, print one JSON object (url, port, workers, checkpoints) "
+                "instead of the bare port");
   cmd->callback([] {
     // SIGTERM and SIGINT are taken by one thread (blocked in every other, which inherit the
     // mask): it stops the server, which lets the requests in flight finish.
@@ -34,7 +37,18 @@ void RegisterServe(CLI::App& root) {
     const int port = service.BindToPort();
     std::fprintf(stderr, "graspvs serve: listening on http://%s:%d (%d workers); SIGTERM stops\n", o.host.c_str(),
                  port, o.workers);
-    std::printf("%d\n", port);  // the port, for scripts that asked for any (--port 0)
+    // The port, for scripts that asked for any (--port 0); with --json, the CLI contract's one
+    // object, printed when the server is ready (nothing more goes to stdout).
+    if (json) {
+      PrintJson({{"url", "http://" + o.host + ":" + std::to_string(port)},
+                 {"host", o.host},
+                 {"port", port},
+                 {"workers", o.workers},
+                 {"grasp_checkpoint", grasp_checkpoint},
+                 {"vs_checkpoint", vs_checkpoint}});
+    } else {
+      std::printf("%d\n", port);
+    }
     std::fflush(stdout);
     std::thread waiter([&] {
       int sig = 0;

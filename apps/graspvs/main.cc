@@ -82,7 +82,9 @@ int main(int argc, char** argv) {
         return 2;
       }
     }
-    return app.exit(e);
+    // CLI11 prints the message (or the help, or the version: exit 0); every command line that
+    // does not parse exits 2, as an unknown subcommand does (docs/reliability.md).
+    return app.exit(e) == 0 ? 0 : 2;
   } catch (const graspvs::Error& e) {
     std::cerr << "graspvs: error: " << e.what() << std::endl;
     return 1;

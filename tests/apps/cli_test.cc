@@ -208,8 +208,15 @@ TEST(Cli, ScoreErrorsNameTheFileAndLine) {
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("missing.txt: cannot open file"), std::string::npos) << r.err;
   r = RunGraspvs("score --gt " + (t / "gt.txt"));
-  EXPECT_NE(r.exit_code, 0);
+  EXPECT_EQ(r.exit_code, 2);  // a command line that does not parse
   EXPECT_NE(r.err.find("--pred is required"), std::string::npos) << r.err;
+  r = RunGraspvs("info --bogus");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.out, "");
+  EXPECT_NE(r.err.find("--bogus"), std::string::npos) << r.err;
+  r = RunGraspvs("score --help");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("--pred"), std::string::npos) << r.out;
 }
 
 TEST(Cli, VsLabel) {

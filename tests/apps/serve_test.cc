@@ -24,7 +24,8 @@ using test::TempDir;
 
 std::string Bytes(const std::string& path) { return test::Slurp(path); }
 
-// The server as a child process; its first stdout line is the port.
+// The server as a child process; its first stdout line is the port (with --json, an object
+// holding it).
 class Server {
  public:
   explicit Server(const std::string& args) {
@@ -40,13 +41,21 @@ class Server {
     }
     close(out[1]);
     FILE* f = fdopen(out[0], "r");
-    if (std::fscanf(f, "%d", &port_) != 1) port_ = -1;
+    char line[4096];
+    if (std::fgets(line, sizeof line, f)) first_line_ = line;
     std::fclose(f);
+    if (!first_line_.empty() && first_line_[0] == '{') {
+      const auto j = nlohmann::json::parse(first_line_, nullptr, false);
+      if (j.is_object() && j.contains("port")) port_ = j["port"].get<int>();
+    } else if (std::sscanf(first_line_.c_str(), "%d", &port_) != 1) {
+      port_ = -1;
+    }
   }
   ~Server() {
     if (pid_ > 0 && !stopped_) kill(pid_, SIGKILL), waitpid(pid_, nullptr, 0);
   }
   int port() const { return port_; }
+  const std::string& first_line() const { return first_line_; }
   int Threads() const {  // the server process's threads now
     int n = 0;
     for (const auto& e : std::filesystem::directory_iterator("/proc/" + std::to_string(pid_) + "/task")) n += !e.path().empty();
@@ -63,6 +72,7 @@ class Server {
  private:
   pid_t pid_ = -1;
   int port_ = -1;
+  std::string first_line_;
   bool stopped_ = false;
 };
 
@@ -218,6 +228,24 @@ TEST_F(Serve, AnswersAsPredictDoesAndRefusesBadRequests) {
   EXPECT_NE(metrics.find("graspvs_errors_total{kind=\"bad_image\"} 2"), std::string::npos) << metrics;
   EXPECT_NE(metrics.find("graspvs_request_seconds_count{endpoint=\"/v1/servo\"} 3"), std::string::npos) << metrics;
   EXPECT_EQ(server.Stop(), 0);  // SIGTERM: a clean exit
+}
+
+// --json (the CLI contract): one object on stdout once the server listens, then nothing more.
+TEST_F(Serve, JsonSaysWhereItListens) {
+  Server server("--grasp-checkpoint " + (*dir_ / "grasp") + " --port 0 --workers 1 --json");
+  ASSERT_GT(server.port(), 0) << server.first_line();
+  const auto j = nlohmann::json::parse(server.first_line());
+  EXPECT_EQ(j["url"], "http://127.0.0.1:" + std::to_string(server.port()));
+  EXPECT_EQ(j["host"], "127.0.0.1");
+  EXPECT_EQ(j["workers"], 1);
+  EXPECT_EQ(j["grasp_checkpoint"], *dir_ / "grasp");
+  EXPECT_EQ(j["vs_checkpoint"], "");
+  httplib::Client cli("127.0.0.1", server.port());
+  cli.set_read_timeout(30, 0);
+  const auto res = cli.Get("/v1/models");
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 200);
+  EXPECT_EQ(server.Stop(), 0);
 }
 
 TEST_F(Serve, StartupErrors) {

@@ -14,7 +14,7 @@
   <arg name="image" default="image" doc="the camera's sensor_msgs/Image topic"/>
   <arg name="desired" default="desired" doc="the desired view's topic"/>
   <arg name="name" default="graspvs_ros" doc="node name: topics are /NAME/grasp, ..."/>
-  <arg name="bin" default="" doc="the graspvs_ros binary (empty: build/graspvs_ros of this tree, or bin/ of an install)"/>
+  <arg name="bin" default="$(optenv GRASPVS_ROS_BIN)" doc="the graspvs_ros binary (default: the environment's GRASPVS_ROS_BIN, the node's env below would otherwise overwrite it; empty: bin/graspvs_ros of an install, else build/graspvs_ros of this tree)"/>
   <arg name="cwd" default="$(optenv PWD .)" doc="where relative paths resolve"/>
   <arg name="output" default="screen"/>
 

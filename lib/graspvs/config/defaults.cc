@@ -20,7 +20,7 @@ crop:
   out_size: 224             # network input side
   stride: 10.2              # offset grid step, px: ~336 instances per image, as the paper
 model:
-  name: grasp_cnn           # grasp_cnn | vs1 | vs2 | vs3 | vs4 (a VS model trains on a VS dataset)
+  name: grasp_cnn           # grasp_cnn | grasp_fcn | vs1 | vs2 | vs3 | vs4 (a VS model trains on a VS dataset)
   dropout: 0.5
   angle: theta              # grasp CNN: theta (the paper's 5 outputs) | sincos (cos 2t, sin 2t: 6)
   hypotheses: 1             # grasp CNN: 1 (the paper's one rectangle) | K: K rectangles with a score each
