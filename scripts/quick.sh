@@ -25,7 +25,7 @@ mkdir -p "$out"
 "$bin" -q dataset --out "$out/data" --stride 40
 for split in iw ow; do
   echo
-  echo "== training the grasp CNN, $split split ($cfg, 16 epochs) =="
+  echo "== training the grasp CNN, $split split ($cfg ${quick[*]}) =="
   "$bin" --threads "$threads" train --config "$cfg" --out "$out/$split" \
     "${quick[@]}" --set data.split=$split "${extra[@]}"
   "$bin" --threads "$threads" -q eval --run "$out/$split" --json >"$out/$split/eval.json"

@@ -35,12 +35,12 @@ void RegisterServe(CLI::App& root) {
     pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
     HttpService service(grasp_checkpoint, vs_checkpoint, o);
     const int port = service.BindToPort();
-    std::fprintf(stderr, "graspvs serve: listening on http://%s:%d (%d workers); SIGTERM stops\n", o.host.c_str(),
-                 port, o.workers);
+    const std::string url = "http://" + o.host + ":" + std::to_string(port);
+    std::fprintf(stderr, "graspvs serve: listening on %s (%d workers); SIGTERM stops\n", url.c_str(), o.workers);
     // The port, for scripts that asked for any (--port 0); with --json, the CLI contract's one
     // object, printed when the server is ready (nothing more goes to stdout).
     if (json) {
-      PrintJson({{"url", "http://" + o.host + ":" + std::to_string(port)},
+      PrintJson({{"url", url},
                  {"host", o.host},
                  {"port", port},
                  {"workers", o.workers},
